@@ -1,0 +1,93 @@
+"""Command line: ``python -m parsph [run] CASE.yaml [--set key=value ...] [--overwrite]``.
+
+Sub-commands: ``run`` (the default), ``plan`` (validate and print the
+resolved case and its size, without running), ``post RUN_DIR`` (figures and
+column diagnostics of a finished run). Bad input exits with status 2 and one
+message; the CLI is the one place that picks ``COMM_WORLD``.
+"""
+import argparse
+import logging
+import os
+import sys
+
+from .case import CaseError, load_case
+
+COMMANDS = ("run", "plan", "post")
+log = logging.getLogger("parsph")
+
+
+def _parser():
+    ap = argparse.ArgumentParser(prog="python -m parsph",
+                                 description="MPI-distributed multiphase SPH (Rayleigh-Plateau break-up)")
+    sub = ap.add_subparsers(dest="command")
+    for name, helptext in (("run", "run a case (the default command)"),
+                           ("plan", "validate a case and print it resolved, without running")):
+        p = sub.add_parser(name, help=helptext)
+        p.add_argument("case", help="case YAML file")
+        p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                       help="override a case key, e.g. --set resolution.L_over_h=128")
+        if name == "run":
+            p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
+            p.add_argument("-v", "--verbose", action="store_true")
+    p = sub.add_parser("post", help="figures and diagnostics of a finished run")
+    p.add_argument("run_dir")
+    return ap
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] not in COMMANDS and not argv[0].startswith("-"):
+        argv.insert(0, "run")
+    args = _parser().parse_args(argv)
+    if args.command is None:
+        _parser().print_help()
+        return 2
+    if args.command == "post":
+        return _post(args)
+    try:
+        case = load_case(args.case, args.set)
+    except CaseError as exc:
+        print(f"parsph: error: {exc}", file=sys.stderr)
+        return 2
+    if args.command == "plan":
+        print(case.to_yaml(), end="")
+        return 0
+    return _run(case, args)
+
+
+def _run(case, args):
+    from mpi4py import MPI
+
+    from .decomposition.slabs import DecompositionError, Slabs
+    from .io.rundir import RunDirError
+    from .log import configure
+    from .simulation import RunFailed, run
+
+    comm = MPI.COMM_WORLD
+    configure(comm.Get_rank(), getattr(args, "verbose", False))
+    try:
+        slabs = Slabs(comm, case)
+        summary = run(case, slabs, case.output.dir, overwrite=args.overwrite)
+    except (DecompositionError, RunDirError) as exc:
+        if comm.Get_rank() == 0:
+            print(f"parsph: error: {exc}", file=sys.stderr)
+        return 2
+    except RunFailed as exc:
+        if comm.Get_rank() == 0:
+            print(f"parsph: run failed: {exc}", file=sys.stderr)
+        return 1
+    return 0 if summary["status"] == "completed" else 1
+
+
+def _post(args):
+    from .post.report import post_run
+
+    if not os.path.isdir(args.run_dir):
+        print(f"parsph: error: run directory {args.run_dir!r} not found", file=sys.stderr)
+        return 2
+    post_run(args.run_dir)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

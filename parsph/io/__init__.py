@@ -1,0 +1,1 @@
+"""Run-directory output: HDF5 snapshots, stats.csv, summary.json (and MPI here)."""

@@ -1,0 +1,69 @@
+"""The run directory: resolved case, stats.csv, summary.json (rank 0 writes)."""
+import csv
+import json
+import os
+import shutil
+
+
+class RunDirError(RuntimeError):
+    pass
+
+
+def prepare(run_dir, case_yaml, overwrite, is_root, comm):
+    """Create RUN_DIR (refusing to clobber a previous run unless ``overwrite``)."""
+    err = None
+    if is_root:
+        if os.path.exists(os.path.join(run_dir, "summary.json")) or os.path.isdir(
+                os.path.join(run_dir, "snapshots")):
+            if not overwrite:
+                err = (f"run directory {run_dir!r} already holds a run; "
+                       "pass --overwrite to replace it or set output.dir")
+            else:
+                for sub in ("snapshots", "figures", "checkpoints"):
+                    shutil.rmtree(os.path.join(run_dir, sub), ignore_errors=True)
+                for f in ("stats.csv", "summary.json", "snapshots.xdmf"):
+                    if os.path.exists(os.path.join(run_dir, f)):
+                        os.remove(os.path.join(run_dir, f))
+        if err is None:
+            os.makedirs(os.path.join(run_dir, "snapshots"), exist_ok=True)
+            with open(os.path.join(run_dir, "case.yaml"), "w") as fh:
+                fh.write(case_yaml)
+    err = comm.bcast(err, root=0)
+    if err:
+        raise RunDirError(err)
+
+
+class StatsWriter:
+    """stats.csv: one row per logged step (rank 0 only)."""
+
+    def __init__(self, path, columns, active):
+        self.active = active
+        self.columns = list(columns)
+        if active:
+            self._fh = open(path, "w", newline="")
+            self._w = csv.writer(self._fh)
+            self._w.writerow(self.columns)
+
+    def row(self, values):
+        if self.active:
+            self._w.writerow([values.get(c, "") for c in self.columns])
+            self._fh.flush()
+
+    def close(self):
+        if self.active:
+            self._fh.close()
+
+
+def write_summary(run_dir, summary, is_root):
+    """Merge ``summary`` into RUN_DIR/summary.json."""
+    if not is_root:
+        return
+    path = os.path.join(run_dir, "summary.json")
+    old = {}
+    if os.path.exists(path):
+        with open(path) as fh:
+            old = json.load(fh)
+    old.update(summary)
+    with open(path + ".tmp", "w") as fh:
+        json.dump(old, fh, indent=2)
+    os.replace(path + ".tmp", path)

@@ -1,0 +1,73 @@
+"""HDF5 snapshots in the DESIGN.md layout.
+
+One file per output time, ``snapshots/snap_NNNNNN.h5``. Datasets under
+``/particles/``: x (N, D), v (N, D), rho, p, phase, id, color (where
+computed); root attributes time, t_plus, step, dim, n_ranks, case (YAML
+text), version. With several ranks the file is written collectively
+(h5py's ``mpio`` driver), each rank at the offset given by an exclusive scan
+of the particle counts; a rank with no particles still takes part.
+"""
+import os
+
+import h5py
+import numpy as np
+from mpi4py import MPI
+
+from .. import __version__
+
+
+def snapshot_path(run_dir, index):
+    return os.path.join(run_dir, "snapshots", f"snap_{index:06d}.h5")
+
+
+def write_snapshot(path, comm, fields, attrs):
+    """Write ``fields`` (this rank's owned rows) into one file at ``path``.
+
+    Parameters
+    ----------
+    path : str
+    comm : mpi4py communicator (all ranks call this)
+    fields : dict name -> array (first axis: this rank's particles)
+    attrs : dict of root attributes
+    """
+    n_local = len(next(iter(fields.values()))) if fields else 0
+    size = comm.Get_size()
+    if size > 1:
+        if not h5py.get_config().mpi:
+            raise RuntimeError("h5py was built without MPI; see README (cluster install)")
+        offset = comm.exscan(n_local) or 0
+        total = comm.allreduce(n_local, op=MPI.SUM)
+        fh = h5py.File(path + ".tmp", "w", driver="mpio", comm=comm)
+    else:
+        offset, total = 0, n_local
+        fh = h5py.File(path + ".tmp", "w")
+    with fh:
+        grp = fh.create_group("particles")
+        for name, arr in fields.items():
+            arr = np.ascontiguousarray(arr)
+            dset = grp.create_dataset(name, shape=(total,) + arr.shape[1:], dtype=arr.dtype)
+            if n_local:
+                dset[offset:offset + n_local] = arr
+        for k, v in attrs.items():
+            fh.attrs[k] = v
+        fh.attrs["version"] = __version__
+        fh.attrs["n_ranks"] = size
+    comm.Barrier()
+    if comm.Get_rank() == 0:
+        os.replace(path + ".tmp", path)
+    comm.Barrier()
+
+
+def read_snapshot(path):
+    """(fields dict, attrs dict) of a snapshot, read whole (serial)."""
+    with h5py.File(path, "r") as fh:
+        fields = {k: fh["particles"][k][()] for k in fh["particles"]}
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in fh.attrs.items()}
+    return fields, attrs
+
+
+def list_snapshots(run_dir):
+    d = os.path.join(run_dir, "snapshots")
+    if not os.path.isdir(d):
+        return []
+    return sorted(os.path.join(d, f) for f in os.listdir(d) if f.startswith("snap_") and f.endswith(".h5"))

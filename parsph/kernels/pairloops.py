@@ -1,0 +1,219 @@
+"""Pair loops of the five stages, specialised by factory.
+
+Each ``make_<stage>(...)`` returns an ``@njit(parallel=True, cache=True)``
+function whose physics flags are closure constants: Numba compiles the
+unused terms away instead of branching per pair, and the cache keys on the
+flag values, so each specialisation compiles once per machine.
+
+All loops are gathers: particle a in [0:n_owned] sums over its neighbour
+list, reading neighbours (ghosts included) and writing only its own entry,
+so threads never race and the result does not depend on the thread count.
+"""
+import math
+from functools import lru_cache
+
+from numba import njit, prange
+
+from ..physics.density import number_density_pair
+from ..physics.eos import pressure
+from ..physics.interface import interface_pair
+from ..physics.pressure import pressure_pair
+from ..physics.surface_tension import csf_pair, pair_curvature
+from ..physics.viscosity import viscous_pair
+from .cells import min_image
+from .wendland import f_of_r2, w_of_r2
+
+
+@njit(inline="always", cache=True)
+def _separation(x, a, b, length, periodic, dim3):
+    """(dx, dy, dz, r^2) of r_ab = r_a - r_b by the minimum image; dz = 0 in 2D."""
+    dx = min_image(x[a, 0] - x[b, 0], length[0], periodic[0])
+    dy = min_image(x[a, 1] - x[b, 1], length[1], periodic[1])
+    dz = 0.0
+    if dim3:
+        dz = min_image(x[a, 2] - x[b, 2], length[2], periodic[2])
+    return dx, dy, dz, dx * dx + dy * dy + dz * dz
+
+
+@lru_cache(maxsize=None)
+def make_density(dim):
+    """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12."""
+    dim3 = dim == 3
+
+    @njit(parallel=True, cache=True)
+    def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
+                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p):
+        for a in prange(n_owned):
+            s = 0.0
+            for k in range(offsets[a], offsets[a + 1]):
+                _, _, _, r2 = _separation(x, a, nbr[k], length, periodic, dim3)
+                s += number_density_pair(w_of_r2(r2, inv_h, c_norm))
+            ph = phase[a]
+            theta[a] = s
+            rho[a] = mass[ph] * s
+            p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
+
+    return density_eos
+
+
+@lru_cache(maxsize=None)
+def make_colour(dim):
+    """Stage 2: smoothed colour, eq. 2.17 (c = phase: 1 liquid, 0 gas)."""
+    dim3 = dim == 3
+
+    @njit(parallel=True, cache=True)
+    def smoothed_colour(x, phase, theta, n_owned, offsets, nbr, length, periodic,
+                        inv_h, c_norm, color):
+        for a in prange(n_owned):
+            s = 0.0
+            for k in range(offsets[a], offsets[a + 1]):
+                b = nbr[k]
+                if phase[b] == 0:
+                    continue
+                _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
+                s += w_of_r2(r2, inv_h, c_norm) / theta[b]
+            color[a] = s
+
+    return smoothed_colour
+
+
+@lru_cache(maxsize=None)
+def make_normals(dim):
+    """Stage 3: n (eq. 2.16), unit normal and the |n| > 0.01/h mask."""
+    dim3 = dim == 3
+
+    @njit(parallel=True, cache=True)
+    def interface_normals(x, color, theta, n_owned, offsets, nbr, length, periodic,
+                          inv_h, c_norm, threshold, normal, nhat, mask):
+        for a in prange(n_owned):
+            nx = 0.0
+            ny = 0.0
+            nz = 0.0
+            ca = color[a]
+            for k in range(offsets[a], offsets[a + 1]):
+                b = nbr[k]
+                dc = color[b] - ca
+                if dc == 0.0:
+                    continue
+                dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
+                coef = dc * f_of_r2(r2, inv_h, c_norm) / theta[b]
+                nx += coef * dx
+                ny += coef * dy
+                nz += coef * dz
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+            normal[a, 0] = nx
+            normal[a, 1] = ny
+            if dim3:
+                normal[a, 2] = nz
+            ok = nn > threshold
+            mask[a] = ok
+            inv = 1.0 / nn if ok else 0.0
+            nhat[a, 0] = nx * inv
+            nhat[a, 1] = ny * inv
+            if dim3:
+                nhat[a, 2] = nz * inv
+
+    return interface_normals
+
+
+@lru_cache(maxsize=None)
+def make_curvature(dim):
+    """Stage 4: kappa = -div n^ (eq. 2.18), masked and corrected (Morris 2000)."""
+    dim3 = dim == 3
+
+    @njit(parallel=True, cache=True)
+    def curvature(x, nhat, mask, theta, n_owned, offsets, nbr, length, periodic,
+                  inv_h, c_norm, kappa):
+        for a in prange(n_owned):
+            if not mask[a]:
+                kappa[a] = 0.0
+                continue
+            div = 0.0
+            wsum = 0.0
+            for k in range(offsets[a], offsets[a + 1]):
+                b = nbr[k]
+                if not mask[b]:
+                    continue
+                dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
+                vb = 1.0 / theta[b]
+                dot = (nhat[b, 0] - nhat[a, 0]) * dx + (nhat[b, 1] - nhat[a, 1]) * dy
+                if dim3:
+                    dot += (nhat[b, 2] - nhat[a, 2]) * dz
+                div += dot * f_of_r2(r2, inv_h, c_norm) * vb
+                wsum += w_of_r2(r2, inv_h, c_norm) * vb
+            kappa[a] = -div / wsum
+
+    return curvature
+
+
+@lru_cache(maxsize=None)
+def make_accelerations(dim, viscous, surface_tension, interface):
+    """Stage 5: du/dt from eqs. 2.9 (+2.10) (+2.19) (+2.20).
+
+    Parameters
+    ----------
+    dim : 2 or 3
+    viscous : bool
+        Include eq. 2.10.
+    surface_tension : {None, "pairwise", "point"}
+        CSF form (see :mod:`parsph.physics.surface_tension`); None drops it.
+    interface : bool
+        Include eq. 2.20.
+    """
+    if surface_tension not in (None, "pairwise", "point"):
+        raise ValueError(f"surface_tension form {surface_tension!r}")
+    dim3 = dim == 3
+    use_visc = bool(viscous)
+    use_pair_st = surface_tension == "pairwise"
+    use_point_st = surface_tension == "point"
+    use_iface = bool(interface)
+
+    @njit(parallel=True, cache=True)
+    def accelerations(x, v, theta, p, rho, phase, color, normal, kappa, mask,
+                      n_owned, offsets, nbr, length, periodic, inv_h, c_norm, eta2,
+                      mass, mu, sigma, epsilon, acc):
+        for a in prange(n_owned):
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            ita2 = 1.0 / (theta[a] * theta[a])
+            pa = p[a]
+            pha = phase[a]
+            for k in range(offsets[a], offsets[a + 1]):
+                b = nbr[k]
+                dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
+                fab = f_of_r2(r2, inv_h, c_norm)
+                if fab == 0.0:
+                    continue
+                itb2 = 1.0 / (theta[b] * theta[b])
+                coef = pressure_pair(pa, p[b], ita2, itb2, fab)
+                if use_iface:
+                    if phase[b] != pha:
+                        coef += interface_pair(epsilon, ita2, itb2, fab)
+                if use_pair_st:
+                    kab = pair_curvature(kappa[a], kappa[b], mask[a], mask[b])
+                    if kab != 0.0:
+                        coef += csf_pair(sigma, kab, color[a], color[b], ita2, itb2, fab)
+                ax += coef * dx
+                ay += coef * dy
+                az += coef * dz
+                if use_visc:
+                    cv = viscous_pair(mu[pha], mu[phase[b]], ita2, itb2, fab, r2, eta2)
+                    ax += cv * (v[a, 0] - v[b, 0])
+                    ay += cv * (v[a, 1] - v[b, 1])
+                    if dim3:
+                        az += cv * (v[a, 2] - v[b, 2])
+            inv_m = 1.0 / mass[pha]
+            acc[a, 0] = ax * inv_m
+            acc[a, 1] = ay * inv_m
+            if dim3:
+                acc[a, 2] = az * inv_m
+            if use_point_st:
+                if mask[a]:
+                    s = sigma * kappa[a] / rho[a]
+                    acc[a, 0] += s * normal[a, 0]
+                    acc[a, 1] += s * normal[a, 1]
+                    if dim3:
+                        acc[a, 2] += s * normal[a, 2]
+
+    return accelerations

@@ -1,0 +1,70 @@
+"""Wendland C2 smoothing kernel (paper eq. 2.2).
+
+    W(r, h) = C (1 - q/2)^4 (2 q + 1),  q = |r|/h < 2,
+
+with C = 7 / (4 pi h^2) in 2D and C = 21 / (16 pi h^3) in 3D (Wendland 1995;
+Dehnen & Aly 2012). Its gradient has the closed form
+
+    grad_a W_ab = F(r) r_ab,   F(r) = -5 C (1 - q/2)^3 / h^2,
+
+so no division by r is needed and F is finite at r = 0.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+
+def normalisation(dim, h):
+    """Normalisation constant C of eq. 2.2 for ``dim`` = 2 or 3."""
+    if dim == 2:
+        return 7.0 / (4.0 * math.pi * h * h)
+    if dim == 3:
+        return 21.0 / (16.0 * math.pi * h ** 3)
+    raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+
+
+@njit(inline="always", cache=True)
+def w_of_r2(r2, inv_h, c_norm):
+    """W at squared distance r2 (0 beyond the support 2h)."""
+    q = math.sqrt(r2) * inv_h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    t2 = t * t
+    return c_norm * t2 * t2 * (2.0 * q + 1.0)
+
+
+@njit(inline="always", cache=True)
+def f_of_r2(r2, inv_h, c_norm):
+    """F(r) with grad_a W_ab = F(r) (r_a - r_b); 0 beyond the support."""
+    q = math.sqrt(r2) * inv_h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    return -5.0 * c_norm * t * t * t * inv_h * inv_h
+
+
+@njit(cache=True)
+def kernel_values(r, h, c_norm):
+    """Vectorised W(r) for tests and post-processing."""
+    out = np.empty(r.shape[0])
+    inv_h = 1.0 / h
+    for i in range(r.shape[0]):
+        out[i] = w_of_r2(r[i] * r[i], inv_h, c_norm)
+    return out
+
+
+def lattice_number_density(dim, h, dr):
+    """Sum of W over an infinite square/cubic lattice of spacing dr, self included.
+
+    This is theta of eq. 2.11 for a particle inside a uniform lattice; masses
+    are set to rho0 / theta_lattice so that the initial bulk density equals
+    rho0 exactly (Hu & Adams 2006 density from the particle distribution).
+    """
+    c = normalisation(dim, h)
+    n = int(math.ceil(2.0 * h / dr)) + 1
+    k = np.arange(-n, n + 1, dtype=float) * dr
+    grids = np.meshgrid(*([k] * dim), indexing="ij")
+    r = np.sqrt(sum(g * g for g in grids)).ravel()
+    return float(kernel_values(r, h, c).sum())

@@ -1,0 +1,73 @@
+"""Particles as a struct of arrays (DESIGN.md).
+
+Owned particles come first, ghosts after: kernels loop over ``[0:n_owned]``
+and read neighbours from the whole array. Stage fields are allocated once
+per (re)size and reused step after step.
+"""
+import numpy as np
+
+# fields that travel with a particle (migration, checkpoints) and their dtypes
+CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64,
+           "phase": np.int8, "id": np.int64}
+# fields recomputed every step by the stages
+STAGE = {"theta": np.float64, "rho": np.float64, "p": np.float64, "color": np.float64,
+         "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64}
+VECTOR = {"x", "v", "acc", "normal", "nhat"}
+
+
+class Particles:
+    """Arrays of one rank's particles; ``n_owned`` first, then ghosts."""
+
+    def __init__(self, dim, x, v, phase, ids, acc=None):
+        self.dim = dim
+        self.n_owned = len(x)
+        self.x = np.ascontiguousarray(x, np.float64)
+        self.v = np.ascontiguousarray(v, np.float64)
+        self.phase = np.ascontiguousarray(phase, np.int8)
+        self.id = np.ascontiguousarray(ids, np.int64)
+        self.acc = np.zeros_like(self.x) if acc is None else np.ascontiguousarray(acc, np.float64)
+        self._alloc_stage(self.n_owned)
+
+    @property
+    def n_total(self):
+        return len(self.x)
+
+    def _alloc_stage(self, n):
+        for name, dt in STAGE.items():
+            shape = (n, self.dim) if name in VECTOR else (n,)
+            cur = getattr(self, name, None)
+            if cur is None or cur.shape != shape:
+                setattr(self, name, np.zeros(shape, dt))
+
+    def set_ghosts(self, carried):
+        """Replace the ghosts by ``carried`` (dict of x, v, phase, id arrays)."""
+        n = self.n_owned
+        for name in ("x", "v", "phase", "id"):
+            own = getattr(self, name)[:n]
+            setattr(self, name, np.ascontiguousarray(np.concatenate([own, carried[name]])))
+        self.acc = np.ascontiguousarray(np.concatenate(
+            [self.acc[:n], np.zeros((len(carried["x"]), self.dim))]))
+        self._alloc_stage(self.n_total)
+
+    def drop_ghosts(self):
+        n = self.n_owned
+        for name in CARRIED:
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[:n]))
+
+    def keep(self, index):
+        """Keep only the owned particles ``index`` (after migration), no ghosts."""
+        for name in CARRIED:
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[:self.n_owned][index]))
+        self.n_owned = len(self.x)
+        self._alloc_stage(self.n_owned)
+
+    def append_owned(self, carried):
+        """Append arriving owned particles (dict of CARRIED arrays); no ghosts."""
+        for name in CARRIED:
+            own = getattr(self, name)[:self.n_owned]
+            setattr(self, name, np.ascontiguousarray(np.concatenate([own, carried[name]])))
+        self.n_owned = len(self.x)
+        self._alloc_stage(self.n_owned)
+
+    def carried(self, index):
+        return {name: getattr(self, name)[:self.n_owned][index] for name in CARRIED}

@@ -1,0 +1,113 @@
+"""The stage pipeline of one step, assembled once from the case.
+
+| stage | computes                       | ghosts need |
+|-------|--------------------------------|-------------|
+| 1     | theta, rho, p (2.11, 2.12)     | x           |
+| 2     | smoothed colour (2.17)         | theta       |
+| 3     | n, n^, mask (2.16)             | colour      |
+| 4     | curvature (2.18)               | n^, mask    |
+| 5     | du/dt (2.9, 2.10, 2.19, 2.20)  | p, theta, colour, kappa, mask, (v) |
+
+A scene gets only what it needs: single phase or sigma = 0 runs stages 1
+and 5 without surface tension or interface terms; epsilon = 0 drops 2.20;
+zero viscosity drops 2.10. The pair loops are specialised to that choice
+(:mod:`parsph.kernels.pairloops`). ``refresh(names)`` is called between
+stages so that a decomposition can update exactly those ghost fields; with
+no ghosts it does nothing.
+"""
+import logging
+
+import numpy as np
+
+from ..kernels import pairloops
+from ..kernels.wendland import normalisation
+from .surface_tension import normal_threshold
+
+log = logging.getLogger(__name__)
+
+
+def _no_refresh(names):
+    return None
+
+
+class Pipeline:
+    """Stages and terms chosen for a case; ``compute`` fills ``parts.acc``."""
+
+    def __init__(self, case):
+        d, f = case.derived, case.flow
+        self.dim = case.dim
+        self.h = d.h
+        self.inv_h = 1.0 / d.h
+        self.c_norm = normalisation(case.dim, d.h)
+        self.eta2 = 0.01 * d.h * d.h                      # eq. 2.10 regulariser
+        self.threshold = normal_threshold(d.h)
+        self.sigma = d.sigma
+        self.epsilon = f.epsilon
+        self.surface_tension = d.two_phase and d.sigma > 0
+        self.viscous = d.mu_l > 0
+        self.interface = d.two_phase and f.epsilon > 0
+        self.st_form = f.surface_tension_form if self.surface_tension else None
+        # per-phase constants, indexed by phase (0 gas, 1 liquid)
+        gam = [f.gamma_g, f.gamma_l] if d.two_phase else [f.gamma_l, f.gamma_l]
+        self.mass = np.array([d.mass_g, d.mass_l])
+        self.rho0 = np.array([d.rho_g, d.rho_l])
+        self.gamma = np.array(gam, float)
+        self.b_coeff = np.array([d.B, d.B])
+        self.mu = np.array([d.mu_g, d.mu_l])
+        self.p_back = f.background_pressure
+        self._density = pairloops.make_density(case.dim)
+        self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.st_form, self.interface)
+        if self.surface_tension:
+            self._colour = pairloops.make_colour(case.dim)
+            self._normals = pairloops.make_normals(case.dim)
+            self._curvature = pairloops.make_curvature(case.dim)
+
+    def describe(self):
+        """The stages and terms that run, for the log."""
+        stages = ["1 density+EOS (2.11, 2.12)"]
+        if self.surface_tension:
+            stages += ["2 smoothed colour (2.17)", "3 normals (2.16)", "4 curvature (2.18)"]
+        terms = ["pressure 2.9"]
+        if self.viscous:
+            terms.append("viscous 2.10")
+        if self.surface_tension:
+            terms.append(f"CSF 2.19 ({self.st_form})")
+        if self.interface:
+            terms.append(f"interface 2.20 (epsilon={self.epsilon:g})")
+        stages.append("5 accelerations [" + ", ".join(terms) + "]")
+        return "; ".join(stages)
+
+    def compute(self, parts, nbr, box, refresh=_no_refresh):
+        """Run stages 1-5 on the owned particles of ``parts``.
+
+        Parameters
+        ----------
+        parts : Particles
+        nbr : (offsets, indices) neighbour list of the owned particles
+        box : (length, periodic) arrays for the minimum image
+        refresh : callable(list of field names) updating ghost copies
+        """
+        off, idx = nbr
+        length, periodic = box
+        n = parts.n_owned
+        h_args = (self.inv_h, self.c_norm)
+        self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
+                      self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
+                      parts.theta, parts.rho, parts.p)
+        if self.surface_tension:
+            refresh(["theta"])
+            self._colour(parts.x, parts.phase, parts.theta, n, off, idx, length, periodic,
+                         *h_args, parts.color)
+            refresh(["color"])
+            self._normals(parts.x, parts.color, parts.theta, n, off, idx, length, periodic,
+                          *h_args, self.threshold, parts.normal, parts.nhat, parts.mask)
+            refresh(["nhat", "mask"])
+            self._curvature(parts.x, parts.nhat, parts.mask, parts.theta, n, off, idx,
+                            length, periodic, *h_args, parts.kappa)
+            refresh(["p", "kappa"])
+        else:
+            refresh(["theta", "p"])
+        self._accel(parts.x, parts.v, parts.theta, parts.p, parts.rho, parts.phase,
+                    parts.color, parts.normal, parts.kappa, parts.mask, n, off, idx,
+                    length, periodic, *h_args, self.eta2, self.mass, self.mu,
+                    self.sigma, self.epsilon, parts.acc)

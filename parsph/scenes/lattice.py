@@ -1,0 +1,20 @@
+"""The uniform particle lattice shared by all scenes."""
+import numpy as np
+
+
+def lattice(dim, n_side, dr, x_lo, x_hi):
+    """Lattice points (i + 1/2) dr with x in [x_lo, x_hi), and their global ids.
+
+    The id is the C-order index (i_x, i_y[, i_z]) of the full n_side^dim lattice.
+    """
+    ix = np.arange(n_side)
+    xc = (ix + 0.5) * dr
+    ix = ix[(xc >= x_lo) & (xc < x_hi)]
+    axes = [ix] + [np.arange(n_side)] * (dim - 1)
+    grids = np.meshgrid(*axes, indexing="ij")
+    idx = np.stack([g.ravel() for g in grids], axis=1).astype(np.int64)
+    x = (idx + 0.5) * dr
+    ids = np.zeros(len(idx), np.int64)
+    for d in range(dim):
+        ids = ids * n_side + idx[:, d]
+    return x, ids

@@ -1,0 +1,266 @@
+"""One run: case -> scene -> decomposition -> {step loop} -> run directory.
+
+Data flow of DESIGN.md. The loop per step: kick, drift, wrap, migrate, ghost
+exchange, neighbour list, stages 1-5 (ghost fields refreshed between them),
+kick, global dt; stats and snapshots at their times.
+"""
+import logging
+import math
+import time
+
+import numpy as np
+
+from . import __version__
+from .integrator import TimeStep, choose, drift, kick
+from .io import rundir, snapshot
+from .kernels.cells import build_neighbour_list
+from .particles import Particles
+from .physics.pipeline import Pipeline
+from .scenes import build_particles
+from .scenes import rayleigh_plateau as rp
+
+log = logging.getLogger("parsph.run")
+
+
+class RunFailed(RuntimeError):
+    """The simulation became unphysical (NaN, runaway density); message says why."""
+
+
+# a liquid density error above this is a blown-up run, not weak compressibility
+BLOWUP_DENSITY_ERROR = 0.5
+# neighbour-list skin in units of h: 0.15 h adds ~16 % (2D) / 24 % (3D) pairs
+# and rebuilds the list every few tens of steps instead of every step
+SKIN_OVER_H = 0.15
+
+
+class Simulation:
+    """State and loop of one run on one communicator (through ``slabs``)."""
+
+    def __init__(self, case, slabs):
+        self.case = case
+        self.slabs = slabs
+        self.pipeline = Pipeline(case)
+        self.steps = TimeStep(case)
+        init = build_particles(case, slabs.x_lo, slabs.x_hi)
+        self.parts = Particles(case.dim, init["x"], init["v"], init["phase"], init["id"])
+        self.n_global = slabs.total(self.parts.n_owned)
+        self.t = 0.0
+        self.step = 0
+        self.dt = 0.0
+        self.dt_limit = ""
+        self.support = 2.0 * case.derived.h
+        # Verlet list: neighbours within support + skin, rebuilt once the
+        # particles may have moved skin/2 (a global, rank-independent decision)
+        self.skin = SKIN_OVER_H * case.derived.h
+        self.travel = math.inf
+        self.nbr = None
+        self.n_builds = 0
+        self.timers = {"neighbours": 0.0, "stages": 0.0, "halo": 0.0, "update": 0.0}
+
+    # -- one force evaluation ------------------------------------------------------------
+    def forces(self):
+        s, p = self.slabs, self.parts
+        t0 = time.perf_counter()
+        rebuild = 2.0 * self.travel >= self.skin
+        if rebuild:
+            s.migrate(p)
+            s.exchange_ghosts(p)
+        else:
+            s.refresh(p, ["x", "v"])
+        t1 = time.perf_counter()
+        lo, length, periodic = s.search_box()
+        if rebuild:
+            self.nbr = build_neighbour_list(p.x, p.n_owned, lo, length, periodic,
+                                            self.support + self.skin)
+            self.travel = 0.0
+            self.n_builds += 1
+        nbr = self.nbr
+        t2 = time.perf_counter()
+        self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names))
+        t3 = time.perf_counter()
+        self.timers["halo"] += t1 - t0
+        self.timers["neighbours"] += t2 - t1
+        self.timers["stages"] += t3 - t2
+        self.n_pairs = int(nbr[0][-1])
+
+    def global_dt(self):
+        n = self.parts.n_owned
+        limits = self.slabs.min(self.steps.local_limits(self.parts.v[:n], self.parts.acc[:n]))
+        return choose(limits)
+
+    def advance(self, dt):
+        """One KDK step of size dt (integrator.py)."""
+        p = self.parts
+        t0 = time.perf_counter()
+        n = p.n_owned
+        vmax = float(np.sqrt((p.v[:n] ** 2).sum(axis=1)).max()) if n else 0.0
+        kick(p.v, p.acc, 0.5 * dt)
+        vmax = max(vmax, float(np.sqrt((p.v[:n] ** 2).sum(axis=1)).max()) if n else 0.0)
+        # bound on any displacement since the last neighbour build (global max)
+        self.travel += float(self.slabs.max([vmax])[0]) * dt
+        drift(p.x, p.v, dt)
+        self.slabs.wrap(p.x)
+        self.timers["update"] += time.perf_counter() - t0
+        self.forces()
+        t0 = time.perf_counter()
+        n = p.n_owned
+        kick(p.v[:p.n_owned], p.acc[:p.n_owned], 0.5 * dt)
+        self.timers["update"] += time.perf_counter() - t0
+        self.t += dt
+        self.step += 1
+
+    # -- diagnostics ---------------------------------------------------------------------
+    def stats(self):
+        """Global stats of the owned particles (DESIGN.md stats.csv columns)."""
+        c, d, p, s = self.case, self.case.derived, self.parts, self.slabs
+        n = p.n_owned
+        ph = p.phase[:n]
+        m = self.pipeline.mass[ph]
+        v = p.v[:n]
+        mom = (m[:, None] * v).sum(axis=0)
+        ke = 0.5 * float((m * (v * v).sum(axis=1)).sum())
+        err = np.abs(p.rho[:n] / self.pipeline.rho0[ph] - 1.0)
+        e_l = float(err[ph == 1].max()) if np.any(ph == 1) else 0.0
+        e_g = float(err[ph == 0].max()) if np.any(ph == 0) else 0.0
+        vmax = float(np.sqrt((v * v).sum(axis=1)).max()) if n else 0.0
+        sums = s.sum(np.concatenate([[ke], mom]))
+        maxes = s.max([e_l, e_g, vmax])
+        out = {"step": self.step, "t": self.t, "t_plus": self.t / d.t_c, "dt": self.dt,
+               "dt_limit": self.dt_limit, "kinetic_energy": sums[0],
+               "max_density_error_liquid": maxes[0], "max_density_error_gas": maxes[1],
+               "max_speed": maxes[2]}
+        for k, name in enumerate("xyz"[:c.dim]):
+            out[f"momentum_{name}"] = sums[1 + k]
+        if c.scene == "rayleigh_plateau":
+            extent, r_max = rp.column_bins(p.x[:n], ph, c.dim, d.L, d.n_side // 2)
+            extent = s.max(extent)
+            r_max = float(s.max([r_max])[0])
+            out.update(rp.column_measures(extent, r_max, d.dr, c.params["r0"]))
+        return out
+
+    def stats_columns(self):
+        cols = ["step", "t", "t_plus", "dt", "dt_limit", "kinetic_energy",
+                "max_density_error_liquid", "max_density_error_gas", "max_speed"]
+        cols += [f"momentum_{a}" for a in "xyz"[:self.case.dim]]
+        if self.case.scene == "rayleigh_plateau":
+            cols += ["neck_over_r0", "rmax_over_r0"]
+        return cols + ["wall_seconds"]
+
+    def check_health(self, st):
+        bad = not all(math.isfinite(st[k]) for k in ("kinetic_energy", "max_speed"))
+        if bad:
+            raise RunFailed(f"non-finite state at step {self.step} (t+ = {st['t_plus']:.4f})")
+        if st["max_density_error_liquid"] > BLOWUP_DENSITY_ERROR:
+            raise RunFailed(
+                f"liquid density error {st['max_density_error_liquid']:.3g} > "
+                f"{BLOWUP_DENSITY_ERROR} at step {self.step} (t+ = {st['t_plus']:.4f}); "
+                "the run blew up (try a smaller time.cfl or a larger sound speed)")
+
+    def snapshot_fields(self):
+        p, n = self.parts, self.parts.n_owned
+        all_fields = {"x": p.x[:n], "v": p.v[:n], "rho": p.rho[:n], "p": p.p[:n],
+                      "phase": p.phase[:n], "id": p.id[:n]}
+        if self.pipeline.surface_tension:
+            all_fields["color"] = p.color[:n]
+        return {k: v for k, v in all_fields.items() if k in self.case.output.fields}
+
+
+def run(case, slabs, run_dir, overwrite=False):
+    """Run ``case`` to time.end (or max_steps); returns the summary dict."""
+    c, d, s = case, case.derived, slabs
+    root = s.is_root()
+    rundir.prepare(run_dir, case.to_yaml(), overwrite, root, s.comm)
+    wall0 = time.perf_counter()
+    sim = Simulation(case, slabs)
+    log.info("scene %s, dim %d, %d particles on %d rank(s); h = %.5g, dr = %.5g, t_c = %.5g",
+             c.scene, c.dim, sim.n_global, s.size, d.h, d.dr, d.t_c)
+    log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g); stages: %s",
+             d.sound_speed_l, d.sound_speed_g, d.B, sim.pipeline.describe())
+    stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), root)
+    t_end = c.time.end * d.t_c
+    out_dt = c.time.output_every * d.t_c
+    max_steps = c.time.max_steps or 10 ** 12
+    status = "completed"
+    summary = {"scene": c.scene, "dim": c.dim, "n_particles": sim.n_global, "n_ranks": s.size,
+               "version": __version__}
+    n_out = 0
+    try:
+        t0 = time.perf_counter()
+        sim.forces()
+        compile_s = time.perf_counter() - t0
+        log.info("first force evaluation (includes any Numba compilation): %.1f s", compile_s)
+        sim.dt, sim.dt_limit = sim.global_dt()
+        log.info("time step %.4g (binding limit: %s); limits acoustic/viscous/capillary/force "
+                 "= %s", sim.dt, sim.dt_limit,
+                 " / ".join(f"{v:.3g}" for v in s.min(sim.steps.local_limits(sim.parts.v, sim.parts.acc))))
+
+        def output():
+            nonlocal n_out
+            if c.output.snapshots:
+                attrs = {"time": sim.t, "t_plus": sim.t / d.t_c, "step": sim.step,
+                         "dim": c.dim, "case": case.to_yaml()}
+                snapshot.write_snapshot(snapshot.snapshot_path(run_dir, n_out), s.comm,
+                                        sim.snapshot_fields(), attrs)
+            n_out += 1
+
+        def log_stats():
+            st = sim.stats()
+            st["wall_seconds"] = time.perf_counter() - wall0
+            stats.row(st)
+            sim.check_health(st)
+            return st
+
+        log_stats()
+        output()
+        loop0 = time.perf_counter()
+        last_progress = loop0
+        steps0 = sim.step
+        while sim.t < t_end * (1 - 1e-12) and sim.step < max_steps:
+            t_next = min(n_out * out_dt, t_end)
+            dt = min(sim.dt, t_next - sim.t)
+            sim.advance(dt)
+            sim.dt, sim.dt_limit = sim.global_dt()
+            reached = sim.t >= t_next * (1 - 1e-12)
+            if sim.step % c.time.stats_every == 0 or reached:
+                st = log_stats()
+            if reached:
+                output()
+            now = time.perf_counter()
+            if now - last_progress >= c.time.progress_seconds:
+                last_progress = now
+                done = sim.step - steps0
+                rate = done * sim.n_global / (now - loop0)
+                steps_left = (t_end - sim.t) / max(sim.dt, 1e-300)
+                eta = steps_left * sim.n_global / max(rate, 1e-300)
+                log.info("step %d  t+ %.4f  dt %.3g (%s)  %.3g particle-steps/s  ETA %s",
+                         sim.step, sim.t / d.t_c, sim.dt, sim.dt_limit, rate, _hms(eta))
+        if sim.step >= max_steps and sim.t < t_end * (1 - 1e-12):
+            log.info("stopped at time.max_steps = %d (t+ %.4f)", max_steps, sim.t / d.t_c)
+            log_stats()
+    except Exception as exc:   # noqa: BLE001 - reported in summary, re-raised
+        status = f"failed: {exc}"
+        log.error("run failed: %s", exc)
+        raise
+    finally:
+        stats.close()
+        wall = time.perf_counter() - wall0
+        steps = sim.step
+        loop_wall = max(time.perf_counter() - (locals().get("loop0") or wall0), 1e-12)
+        summary.update({
+            "steps": steps, "t_end_plus": sim.t / d.t_c, "wall_seconds": wall,
+            "particle_steps_per_second": steps * sim.n_global / loop_wall if steps else 0.0,
+            "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
+            "neighbour_builds": sim.n_builds,
+            "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
+            "stages": sim.pipeline.describe(), "snapshots": n_out, "status": status})
+        rundir.write_summary(run_dir, summary, root)
+    log.info("done: %d steps to t+ %.4f in %s (%.3g particle-steps/s)", summary["steps"],
+             summary["t_end_plus"], _hms(summary["wall_seconds"]), summary["particle_steps_per_second"])
+    return summary
+
+
+def _hms(seconds):
+    seconds = int(round(seconds))
+    h, rem = divmod(seconds, 3600)
+    m, sec = divmod(rem, 60)
+    return f"{h:d}:{m:02d}:{sec:02d}" if h else f"{m:d}:{sec:02d}"
