@@ -64,17 +64,27 @@ def _run(case, args):
     from .simulation import RunFailed, run
 
     comm = MPI.COMM_WORLD
-    configure(comm.Get_rank(), getattr(args, "verbose", False))
+    rank = comm.Get_rank()
+    configure(rank, getattr(args, "verbose", False))
     try:
         slabs = Slabs(comm, case)
         summary = run(case, slabs, case.output.dir, overwrite=args.overwrite)
     except (DecompositionError, RunDirError) as exc:
-        if comm.Get_rank() == 0:
+        # raised identically on every rank: rank 0 speaks, all exit cleanly
+        if rank == 0:
             print(f"parsph: error: {exc}", file=sys.stderr)
         return 2
     except RunFailed as exc:
-        if comm.Get_rank() == 0:
+        # decided on globally reduced stats: the same on every rank
+        if rank == 0:
             print(f"parsph: run failed: {exc}", file=sys.stderr)
+        return 1
+    except Exception as exc:  # noqa: BLE001 - one rank's failure ends the whole job
+        import traceback
+        traceback.print_exc()
+        print(f"parsph: rank {rank} failed: {exc}; aborting all ranks", file=sys.stderr, flush=True)
+        if comm.Get_size() > 1:
+            comm.Abort(1)
         return 1
     return 0 if summary["status"] == "completed" else 1
 

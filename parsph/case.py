@@ -27,6 +27,9 @@ from .physics.eos import gas_sound_speed, sound_speed_rule
 SCENES = ("rayleigh_plateau", "drop", "taylor_green")
 OUTPUT_FIELDS = ("x", "v", "rho", "p", "phase", "id", "color")
 REQUIRED = object()
+# Verlet skin of the neighbour lists in units of h: 0.15 h adds ~16 % (2D) /
+# ~24 % (3D) candidate pairs and lets a list serve a few tens of steps
+SKIN_OVER_H = 0.15
 
 
 class CaseError(ValueError):
@@ -266,6 +269,7 @@ class Derived:
     t_c: float
     velocity_scale: float
     two_phase: bool
+    skin: float
 
 
 @dataclass(frozen=True)
@@ -415,4 +419,5 @@ def derive(scene, dim, res, flow, params):
                    rho_g=rho_g, mu_l=mu_l, mu_g=mu_g, sigma=sigma, sound_speed_l=s_l,
                    sound_speed_g=s_g, B=s_l ** 2 * rho_l / flow["gamma_l"], theta0=theta0,
                    mass_l=rho_l / theta0, mass_g=rho_g / theta0, t_c=t_c,
-                   velocity_scale=velocity_scale, two_phase=two_phase)
+                   velocity_scale=velocity_scale, two_phase=two_phase,
+                   skin=SKIN_OVER_H * h)

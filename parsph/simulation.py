@@ -28,9 +28,6 @@ class RunFailed(RuntimeError):
 
 # a liquid density error above this is a blown-up run, not weak compressibility
 BLOWUP_DENSITY_ERROR = 0.5
-# neighbour-list skin in units of h: 0.15 h adds ~16 % (2D) / 24 % (3D) pairs
-# and rebuilds the list every few tens of steps instead of every step
-SKIN_OVER_H = 0.15
 
 
 class Simulation:
@@ -51,7 +48,7 @@ class Simulation:
         self.support = 2.0 * case.derived.h
         # Verlet list: neighbours within support + skin, rebuilt once the
         # particles may have moved skin/2 (a global, rank-independent decision)
-        self.skin = SKIN_OVER_H * case.derived.h
+        self.skin = case.derived.skin
         self.travel = math.inf
         self.nbr = None
         self.n_builds = 0
@@ -63,22 +60,21 @@ class Simulation:
         t0 = time.perf_counter()
         rebuild = 2.0 * self.travel >= self.skin
         if rebuild:
-            s.migrate(p)
-            s.exchange_ghosts(p)
+            s.rebuild(p)
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
         lo, length, periodic = s.search_box()
         if rebuild:
             self.nbr = build_neighbour_list(p.x, p.n_owned, lo, length, periodic,
-                                            self.support + self.skin)
+                                            self.support + self.skin, ids=p.id)
             self.travel = 0.0
             self.n_builds += 1
         nbr = self.nbr
         t2 = time.perf_counter()
         self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names))
         t3 = time.perf_counter()
-        self.timers["halo"] += t1 - t0
+        self.timers["halo"] = s.comm_seconds
         self.timers["neighbours"] += t2 - t1
         self.timers["stages"] += t3 - t2
         self.n_pairs = int(nbr[0][-1])
@@ -98,8 +94,7 @@ class Simulation:
         vmax = max(vmax, float(np.sqrt((p.v[:n] ** 2).sum(axis=1)).max()) if n else 0.0)
         # bound on any displacement since the last neighbour build (global max)
         self.travel += float(self.slabs.max([vmax])[0]) * dt
-        drift(p.x, p.v, dt)
-        self.slabs.wrap(p.x)
+        drift(p.x[:n], p.v[:n], dt)      # wrapped into the box at the next rebuild
         self.timers["update"] += time.perf_counter() - t0
         self.forces()
         t0 = time.perf_counter()

@@ -1,13 +1,30 @@
 """Slabs of the periodic box along x, one per rank; the communicator's owner.
 
-Each rank owns the particles with x in [x_lo, x_hi). On one rank the slab
-is the whole box and the neighbour search wraps x by the minimum image, so
-no ghosts are needed. Multi-rank halo exchange and migration are the subject
-of the decomposition issue; until then more than one rank stops at start-up
-with a clear message.
+Rank r owns the particles with x in [bounds[r], bounds[r+1]). Ghosts are
+copies of the particles within the halo width of each face, from the
+neighbouring ranks, across the periodic wrap too (shifted by +-L); with one
+or two ranks the neighbour may be the rank itself and the same code runs.
+The neighbour search therefore sees x as non-periodic (ghosts supply the
+wrap) and y, z as periodic (minimum image), on every rank count.
+
+Halo width = kernel support 2h + Verlet skin: a neighbour list built at
+step n stays valid until any particle may have moved skin/2 (see
+:mod:`parsph.simulation`), so ghosts are re-selected and particles migrate
+only when the list is rebuilt; in between, ghost fields are refreshed.
+
+Ownership, ghosts and migration are bit-for-bit independent of the rank
+count: every rank computes each particle's sums over the same neighbours in
+the same order (sorted by global id), from the same positions.
 """
+import logging
+import time
+
 import numpy as np
 from mpi4py import MPI
+
+from . import balance, halo, migration
+
+log = logging.getLogger("parsph.decomposition")
 
 
 class DecompositionError(RuntimeError):
@@ -15,46 +32,88 @@ class DecompositionError(RuntimeError):
 
 
 class Slabs:
-    """Slab ownership, ghosts and global reductions for one communicator."""
+    """Slab ownership, ghosts, migration and global reductions for one communicator.
 
-    def __init__(self, comm, case):
+    Parameters
+    ----------
+    comm : mpi4py communicator (the CLI passes COMM_WORLD, tests COMM_SELF or a split)
+    case : parsph.case.Case
+    skin : float
+        Verlet skin added to the kernel support for the halo width.
+    """
+
+    def __init__(self, comm, case, imbalance_threshold=0.1):
         self.comm = comm
         self.rank = comm.Get_rank()
         self.size = comm.Get_size()
         self.dim = case.dim
         self.L = case.derived.L
-        self.halo = 2.0 * case.derived.h          # kernel support
-        if self.size > 1:
+        self.halo = 2.0 * case.derived.h + case.derived.skin
+        self.imbalance_threshold = imbalance_threshold
+        max_ranks = balance.max_slabs(self.L, self.halo)
+        if self.size > max_ranks:
             raise DecompositionError(
-                f"this build runs on one rank only (got {self.size}); "
-                "run without mpirun or with -n 1")
-        self.x_lo, self.x_hi = 0.0, self.L
+                f"{self.size} ranks need slabs of width {self.L / self.size:.4g}, below the halo "
+                f"width {self.halo:.4g} (2h + skin); this case runs on at most {max_ranks} ranks")
+        self.bounds = np.linspace(0.0, self.L, self.size + 1)
+        self.left = (self.rank - 1) % self.size
+        self.right = (self.rank + 1) % self.size
+        self.plan = None                    # ghost send lists of the current build
+        self.comm_seconds = 0.0
+        self.imbalance = 0.0
+
+    @property
+    def x_lo(self):
+        return float(self.bounds[self.rank])
+
+    @property
+    def x_hi(self):
+        return float(self.bounds[self.rank + 1])
 
     # -- geometry for the neighbour search -------------------------------------------
     def search_box(self):
-        """(lo, length, periodic) of the region this rank's particles and ghosts fill."""
+        """(lo, length, periodic) of the region the owned particles and ghosts fill."""
         lo = np.zeros(self.dim)
         length = np.full(self.dim, self.L)
         periodic = np.ones(self.dim, np.bool_)
+        lo[0] = self.x_lo - self.halo
+        length[0] = (self.x_hi - self.x_lo) + 2.0 * self.halo
+        periodic[0] = False
         return lo, length, periodic
 
-    # -- per-step particle bookkeeping -------------------------------------------------
+    # -- rebuild: wrap, balance, migrate, ghosts ----------------------------------------
     def wrap(self, x):
         """Put positions back into the periodic box [0, L)^dim."""
         np.mod(x, self.L, out=x)
         x[x >= self.L] -= self.L        # np.mod can return L for tiny negatives
 
-    def migrate(self, parts):
-        """Hand particles that left the slab to their new owner (none on one rank)."""
-        return 0
+    def owner_of(self, x0):
+        """Rank owning each x coordinate under the current bounds."""
+        return np.clip(np.searchsorted(self.bounds, x0, side="right") - 1, 0, self.size - 1)
 
-    def exchange_ghosts(self, parts):
-        """Rebuild this rank's ghosts from the neighbours (none on one rank)."""
-        return 0
+    def rebuild(self, parts):
+        """At a neighbour-list rebuild: wrap, rebalance if needed, migrate, new ghosts."""
+        t0 = time.perf_counter()
+        parts.drop_ghosts()
+        self.wrap(parts.x)
+        counts = self.comm.allgather(parts.n_owned)
+        self.imbalance = max(counts) / (sum(counts) / self.size) - 1.0 if sum(counts) else 0.0
+        if self.size > 1 and self.imbalance > self.imbalance_threshold:
+            new = balance.equal_count_bounds(self.comm, parts.x[:, 0], self.L, self.halo)
+            log.info("load balance: imbalance %.1f %% > %.0f %%; slab faces moved",
+                     100 * self.imbalance, 100 * self.imbalance_threshold)
+            self.bounds = new
+        migration.migrate(self.comm, parts, self.owner_of(parts.x[:, 0]))
+        self.plan = halo.select(parts, self.x_lo, self.x_hi, self.halo, self.L,
+                                self.rank, self.size)
+        halo.exchange(self.comm, parts, self.plan, self.left, self.right)
+        self.comm_seconds += time.perf_counter() - t0
 
     def refresh(self, parts, names):
-        """Update the named fields of the ghosts (nothing on one rank)."""
-        return None
+        """Update the named fields of the ghosts from their owners."""
+        t0 = time.perf_counter()
+        halo.refresh(self.comm, parts, self.plan, names, self.left, self.right, self.L)
+        self.comm_seconds += time.perf_counter() - t0
 
     # -- global reductions -------------------------------------------------------------
     def min(self, values):
@@ -77,8 +136,8 @@ class Slabs:
     def total(self, n):
         return int(self.comm.allreduce(int(n), op=MPI.SUM))
 
-    def any(self, flag):
-        return bool(self.comm.allreduce(bool(flag), op=MPI.LOR))
+    def gather_counts(self, n):
+        return self.comm.allgather(int(n))
 
     def is_root(self):
         return self.rank == 0

@@ -143,7 +143,7 @@ def _count_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length
 
 @njit(parallel=True, cache=True)
 def _fill_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length, r2max,
-                     offsets, nbr):
+                     offsets, nbr, key):
     dim = x.shape[1]
     nnc = 3 ** dim
     for a in prange(n_owned):
@@ -163,16 +163,20 @@ def _fill_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length,
                 if r2 < r2max:
                     nbr[pos] = b
                     pos += 1
-        # a fixed order (by index) makes sums independent of cell layout and
-        # of the thread count: serial and parallel runs then agree bit for bit
-        # when the same particles meet in the same order.
-        nbr[offsets[a]:pos].sort()
+        # a fixed order (by global id) makes every sum independent of the
+        # cell layout, the thread count and the rank count: serial and
+        # parallel runs then agree bit for bit.
+        seg = nbr[offsets[a]:pos]
+        perm = np.argsort(key[seg], kind="mergesort")
+        nbr[offsets[a]:pos] = seg[perm]
 
 
-def build_neighbour_list(x, n_owned, lo, length, periodic, support):
+def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     """Neighbour list (CSR) of owned particles: all b with |r_ab| < support.
 
     Self is included (r = 0): eq. 2.11 and 2.17 sum over b including a.
+    Each particle's neighbours are ordered by ``ids`` (global ids; the local
+    index when None).
 
     Returns
     -------
@@ -190,8 +194,9 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support):
     offsets = np.zeros(n_owned + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
     nbr = np.empty(offsets[-1], np.int64)
+    key = np.arange(len(x), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
     _fill_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length, r2max,
-                     offsets, nbr)
+                     offsets, nbr, key)
     return offsets, nbr
 
 

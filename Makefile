@@ -1,0 +1,30 @@
+# parsph: the two commands a new user needs are `make demo` and `make test`.
+# Each first runs scripts/setup.sh, which installs whatever is missing
+# (Debian's Open MPI and parallel HDF5, .venv, h5py against MPI-HDF5, parsph)
+# and takes seconds when everything is already there.
+SHELL := /bin/bash
+PY := .venv/bin/python
+export OMPI_ALLOW_RUN_AS_ROOT := 1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
+export OMPI_MCA_rmaps_base_oversubscribe := 1
+NP ?= 1
+DEMO_DIR ?= runs/demo_rp2d_L64
+
+.PHONY: setup demo test test-unit test-validation test-slow clean
+
+setup:
+	@bash scripts/setup.sh
+
+demo: setup
+	$(PY) -m parsph cases/rp2d_L64.yaml --set output.dir=$(DEMO_DIR) --overwrite
+	$(PY) -m parsph post $(DEMO_DIR)
+	@echo "demo: figures in $(DEMO_DIR)/figures, numbers in $(DEMO_DIR)/summary.json"
+
+test: setup
+	$(PY) -m pytest -q tests/unit tests/validation -m "not slow"
+
+test-slow: setup
+	$(PY) -m pytest -q tests/validation -m slow
+
+clean:
+	rm -rf runs .pytest_cache

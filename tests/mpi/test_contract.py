@@ -1,0 +1,115 @@
+"""Serial = parallel: the same case on 1 rank and on this job's ranks agrees.
+
+Run under ``mpirun -n 2`` and ``mpirun -n 3 --oversubscribe`` with
+``python -m pytest --with-mpi tests/mpi``. Each test runs the case on
+COMM_WORLD and, on rank 0, again on COMM_SELF, and compares the states
+sorted by id.
+"""
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from parsph.case import build_case
+from parsph.decomposition.slabs import Slabs
+from parsph.simulation import Simulation
+
+CASE_2D = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 24, "h_over_dr": 2.0},
+           "flow": {"epsilon": 0.5}}
+CASE_3D = {"scene": "rayleigh_plateau", "dim": 3, "resolution": {"L_over_h": 20, "h_over_dr": 1.5}}
+
+
+def _advance(raw, comm, steps):
+    case = build_case(raw)
+    sim = Simulation(case, Slabs(comm, case))
+    sim.forces()
+    for _ in range(steps):
+        dt, _ = sim.global_dt()
+        sim.advance(dt)
+    return sim
+
+
+def _gather_sorted(sim, comm):
+    n = sim.parts.n_owned
+    parts = comm.gather({"id": sim.parts.id[:n], "x": sim.parts.x[:n], "v": sim.parts.v[:n]}, root=0)
+    if comm.Get_rank() != 0:
+        return None
+    ids = np.concatenate([p["id"] for p in parts])
+    order = np.argsort(ids)
+    return {k: np.concatenate([p[k] for p in parts])[order] for k in ("id", "x", "v")}
+
+
+def _compare(raw, steps):
+    comm = MPI.COMM_WORLD
+    par = _gather_sorted(_advance(raw, comm, steps), comm)
+    if comm.Get_rank() == 0:
+        ser = _gather_sorted(_advance(raw, MPI.COMM_SELF, steps), MPI.COMM_SELF)
+        assert np.array_equal(par["id"], ser["id"])
+        assert np.array_equal(ser["id"], np.arange(len(ser["id"])))
+        dx = np.abs(par["x"] - ser["x"]).max() / 1.0            # positions relative to L
+        dv = np.abs(par["v"] - ser["v"]).max() / np.abs(ser["v"]).max()
+        print(f"{comm.Get_size()} ranks vs 1 after {steps} steps: max |dx|/L {dx:.2e}, "
+              f"max |dv|/|v|max {dv:.2e}")
+        assert dx < 1e-10 and dv < 1e-10          # the contract of the issue
+        # and in fact bit for bit: same neighbours, same order (by id), same positions
+        assert np.array_equal(par["x"], ser["x"]) and np.array_equal(par["v"], ser["v"])
+    comm.Barrier()
+
+
+@pytest.mark.mpi(min_size=2)
+def test_2d_two_phase_surface_tension_serial_equals_parallel():
+    _compare(CASE_2D, 50)
+
+
+@pytest.mark.mpi(min_size=2)
+def test_3d_serial_equals_parallel():
+    _compare(CASE_3D, 20)
+
+
+@pytest.mark.mpi(min_size=2)
+def test_ids_intact_after_migration_and_rebalance():
+    comm = MPI.COMM_WORLD
+    raw = {**CASE_2D, "resolution": {"L_over_h": 16, "h_over_dr": 2.0},
+           "rayleigh_plateau": {"r0": 0.15, "u0": 1.0}}
+    case = build_case(raw)
+    slabs = Slabs(comm, case)
+    # start from unequal slabs so that the load balance has to move faces
+    if comm.Get_size() > 1:
+        w = slabs.halo
+        slabs.bounds = np.concatenate([[0.0], w * np.arange(1, comm.Get_size()), [1.0]])
+    sim = Simulation(case, slabs)
+    sim.forces()
+    builds0 = sim.n_builds
+    for _ in range(60):
+        dt, _ = sim.global_dt()
+        sim.advance(dt)
+    assert sim.n_builds > builds0
+    n = sim.parts.n_owned
+    assert np.all((sim.parts.x[:n, 0] >= slabs.x_lo - slabs.halo) & (sim.parts.x[:n, 0] < slabs.x_hi + slabs.halo))
+    ids = comm.gather(sim.parts.id[:n], root=0)
+    counts = comm.allgather(n)
+    if comm.Get_rank() == 0:
+        ids = np.sort(np.concatenate(ids))
+        assert np.array_equal(ids, np.arange(case.derived.n_particles))   # none lost, none twice
+    assert max(counts) / (sum(counts) / len(counts)) - 1 < 0.2          # balanced
+
+
+@pytest.mark.mpi(min_size=2)
+def test_ghosts_equal_brute_force_selection():
+    comm = MPI.COMM_WORLD
+    case = build_case(CASE_2D)
+    slabs = Slabs(comm, case)
+    sim = Simulation(case, slabs)
+    sim.forces()
+    p = sim.parts
+    n = p.n_owned
+    allx = np.concatenate(comm.allgather(p.x[:n]))
+    allid = np.concatenate(comm.allgather(p.id[:n]))
+    L = case.derived.L
+    lo, hi, w = slabs.x_lo, slabs.x_hi, slabs.halo
+    expect = set()
+    for shift in (-L, 0.0, L):
+        xs = allx[:, 0] + shift
+        sel = ((xs >= lo - w) & (xs < lo)) | ((xs >= hi) & (xs < hi + w))
+        expect |= {(int(i), round(float(x), 12)) for i, x in zip(allid[sel], xs[sel])}
+    got = {(int(i), round(float(x), 12)) for i, x in zip(p.id[n:], p.x[n:, 0])}
+    assert got == expect

@@ -1,0 +1,28 @@
+"""Cell-linked-list neighbour search against brute force."""
+import numpy as np
+import pytest
+
+from parsph.kernels.cells import brute_force_neighbours, build_neighbour_list
+
+
+@pytest.mark.parametrize("dim,periodic", [(2, (True, True)), (3, (True, True, True)),
+                                          (2, (False, True)), (3, (False, True, True))])
+def test_neighbours_match_brute_force(dim, periodic):
+    rng = np.random.default_rng(7 + dim)
+    n = 1500 if dim == 2 else 2500
+    length = np.array([1.3] + [1.0] * (dim - 1))
+    x = rng.random((n, dim)) * length
+    n_owned = n - 200            # the last 200 play ghosts: neighbours, no list
+    support = 0.09
+    off, nbr = build_neighbour_list(x, n_owned, np.zeros(dim), length, periodic, support)
+    ref = brute_force_neighbours(x, n_owned, length, periodic, support)
+    assert off[-1] == sum(len(r) for r in ref)
+    for a in range(n_owned):
+        got = nbr[off[a]:off[a + 1]]
+        assert np.array_equal(got, ref[a])       # sorted, self included
+
+
+def test_too_few_cells_is_an_error():
+    x = np.random.default_rng(1).random((10, 2))
+    with pytest.raises(ValueError, match="at least 3"):
+        build_neighbour_list(x, 10, np.zeros(2), np.ones(2), (True, True), 0.4)
