@@ -74,7 +74,7 @@ SCHEMA: dict[str, Any] = {
         "gamma_g": Key("float", 1.4, lambda v: v >= 1, ">= 1"),
         "sound_speed_l": Key("float", None, _pos, "> 0, or null for the rule", nullable=True),
         "background_pressure": Key("float", 0.0, _nonneg, ">= 0"),
-        "surface_tension_form": Key("str", "pairwise", choices=("pairwise", "point")),
+        "csf_zero_net_force": Key("bool", True),
     },
     "time": {
         "end": Key("float", 2.0, _pos, "> 0 (units of t_c)"),
@@ -114,9 +114,9 @@ SCHEMA: dict[str, Any] = {
 FLOW_KEYS = {
     "rayleigh_plateau": {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon",
                          "gamma_l", "gamma_g", "sound_speed_l", "background_pressure",
-                         "surface_tension_form"},
+                         "csf_zero_net_force"},
     "drop": {"sigma", "mu_l", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l",
-             "gamma_g", "sound_speed_l", "background_pressure", "surface_tension_form"},
+             "gamma_g", "sound_speed_l", "background_pressure", "csf_zero_net_force"},
     "taylor_green": {"Re", "gamma_l", "sound_speed_l", "background_pressure"},
 }
 
@@ -224,7 +224,7 @@ class Flow:
     gamma_g: float
     sound_speed_l: float | None
     background_pressure: float
-    surface_tension_form: str
+    csf_zero_net_force: bool
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64,
            "phase": np.int8, "id": np.int64}
 # fields recomputed every step by the stages
 STAGE = {"theta": np.float64, "rho": np.float64, "p": np.float64, "color": np.float64,
-         "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64}
-VECTOR = {"x", "v", "acc", "normal", "nhat"}
+         "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64, "acc_st": np.float64}
+VECTOR = {"x", "v", "acc", "normal", "nhat", "acc_st"}
 
 
 class Particles:

@@ -72,7 +72,8 @@ class Simulation:
             self.n_builds += 1
         nbr = self.nbr
         t2 = time.perf_counter()
-        self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names))
+        self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
+                              reduce_sum=s.sum)
         t3 = time.perf_counter()
         self.timers["halo"] = s.comm_seconds
         self.timers["neighbours"] += t2 - t1
@@ -126,6 +127,8 @@ class Simulation:
                "max_speed": maxes[2]}
         for k, name in enumerate("xyz"[:c.dim]):
             out[f"momentum_{name}"] = sums[1 + k]
+        if self.pipeline.surface_tension:
+            out["csf_net_force"] = self.pipeline.csf_net_force
         if c.scene == "rayleigh_plateau":
             extent, r_max = rp.column_bins(p.x[:n], ph, c.dim, d.L, d.n_side // 2)
             extent = s.max(extent)
@@ -137,6 +140,8 @@ class Simulation:
         cols = ["step", "t", "t_plus", "dt", "dt_limit", "kinetic_energy",
                 "max_density_error_liquid", "max_density_error_gas", "max_speed"]
         cols += [f"momentum_{a}" for a in "xyz"[:self.case.dim]]
+        if self.pipeline.surface_tension:
+            cols.append("csf_net_force")
         if self.case.scene == "rayleigh_plateau":
             cols += ["neck_over_r0", "rmax_over_r0"]
         return cols + ["wall_seconds"]

@@ -18,7 +18,7 @@ from ..physics.density import number_density_pair
 from ..physics.eos import pressure
 from ..physics.interface import interface_pair
 from ..physics.pressure import pressure_pair
-from ..physics.surface_tension import csf_pair, pair_curvature
+from ..physics.surface_tension import csf_acceleration
 from ..physics.viscosity import viscous_pair
 from .cells import min_image
 from .wendland import f_of_r2, w_of_r2
@@ -155,23 +155,20 @@ def make_accelerations(dim, viscous, surface_tension, interface):
     dim : 2 or 3
     viscous : bool
         Include eq. 2.10.
-    surface_tension : {None, "pairwise", "point"}
-        CSF form (see :mod:`parsph.physics.surface_tension`); None drops it.
+    surface_tension : bool
+        Include the CSF force, eq. 2.19 (per particle, after the pair sum).
     interface : bool
         Include eq. 2.20.
     """
-    if surface_tension not in (None, "pairwise", "point"):
-        raise ValueError(f"surface_tension form {surface_tension!r}")
     dim3 = dim == 3
     use_visc = bool(viscous)
-    use_pair_st = surface_tension == "pairwise"
-    use_point_st = surface_tension == "point"
+    use_st = bool(surface_tension)
     use_iface = bool(interface)
 
     @njit(parallel=True, cache=True)
     def accelerations(x, v, theta, p, rho, phase, color, normal, kappa, mask,
                       n_owned, offsets, nbr, length, periodic, inv_h, c_norm, eta2,
-                      mass, mu, sigma, epsilon, acc):
+                      mass, mu, sigma, epsilon, acc, acc_st):
         for a in prange(n_owned):
             ax = 0.0
             ay = 0.0
@@ -190,10 +187,6 @@ def make_accelerations(dim, viscous, surface_tension, interface):
                 if use_iface:
                     if phase[b] != pha:
                         coef += interface_pair(epsilon, ita2, itb2, fab)
-                if use_pair_st:
-                    kab = pair_curvature(kappa[a], kappa[b], mask[a], mask[b])
-                    if kab != 0.0:
-                        coef += csf_pair(sigma, kab, color[a], color[b], ita2, itb2, fab)
                 ax += coef * dx
                 ay += coef * dy
                 az += coef * dz
@@ -208,12 +201,21 @@ def make_accelerations(dim, viscous, surface_tension, interface):
             acc[a, 1] = ay * inv_m
             if dim3:
                 acc[a, 2] = az * inv_m
-            if use_point_st:
+            if use_st:
                 if mask[a]:
-                    s = sigma * kappa[a] / rho[a]
-                    acc[a, 0] += s * normal[a, 0]
-                    acc[a, 1] += s * normal[a, 1]
+                    s = csf_acceleration(sigma, kappa[a], rho[a])
+                    acc_st[a, 0] = s * normal[a, 0]
+                    acc_st[a, 1] = s * normal[a, 1]
                     if dim3:
-                        acc[a, 2] += s * normal[a, 2]
+                        acc_st[a, 2] = s * normal[a, 2]
+                else:
+                    acc_st[a, 0] = 0.0
+                    acc_st[a, 1] = 0.0
+                    if dim3:
+                        acc_st[a, 2] = 0.0
+                acc[a, 0] += acc_st[a, 0]
+                acc[a, 1] += acc_st[a, 1]
+                if dim3:
+                    acc[a, 2] += acc_st[a, 2]
 
     return accelerations

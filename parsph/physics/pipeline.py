@@ -6,7 +6,7 @@
 | 2     | smoothed colour (2.17)         | theta       |
 | 3     | n, n^, mask (2.16)             | colour      |
 | 4     | curvature (2.18)               | n^, mask    |
-| 5     | du/dt (2.9, 2.10, 2.19, 2.20)  | p, theta, colour, kappa, mask, (v) |
+| 5     | du/dt (2.9, 2.10, 2.19, 2.20)  | p, theta, v                        |
 
 A scene gets only what it needs: single phase or sigma = 0 runs stages 1
 and 5 without surface tension or interface terms; epsilon = 0 drops 2.20;
@@ -46,7 +46,8 @@ class Pipeline:
         self.surface_tension = d.two_phase and d.sigma > 0
         self.viscous = d.mu_l > 0
         self.interface = d.two_phase and f.epsilon > 0
-        self.st_form = f.surface_tension_form if self.surface_tension else None
+        self.zero_net_force = self.surface_tension and f.csf_zero_net_force
+        self.csf_net_force = 0.0        # last step's |F_net| / sum |m a_st|
         # per-phase constants, indexed by phase (0 gas, 1 liquid)
         gam = [f.gamma_g, f.gamma_l] if d.two_phase else [f.gamma_l, f.gamma_l]
         self.mass = np.array([d.mass_g, d.mass_l])
@@ -56,7 +57,8 @@ class Pipeline:
         self.mu = np.array([d.mu_g, d.mu_l])
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
-        self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.st_form, self.interface)
+        self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
+                                                   self.interface)
         if self.surface_tension:
             self._colour = pairloops.make_colour(case.dim)
             self._normals = pairloops.make_normals(case.dim)
@@ -71,13 +73,13 @@ class Pipeline:
         if self.viscous:
             terms.append("viscous 2.10")
         if self.surface_tension:
-            terms.append(f"CSF 2.19 ({self.st_form})")
+            terms.append("CSF 2.19" + (" (zero net force)" if self.zero_net_force else ""))
         if self.interface:
             terms.append(f"interface 2.20 (epsilon={self.epsilon:g})")
         stages.append("5 accelerations [" + ", ".join(terms) + "]")
         return "; ".join(stages)
 
-    def compute(self, parts, nbr, box, refresh=_no_refresh):
+    def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None):
         """Run stages 1-5 on the owned particles of ``parts``.
 
         Parameters
@@ -86,6 +88,7 @@ class Pipeline:
         nbr : (offsets, indices) neighbour list of the owned particles
         box : (length, periodic) arrays for the minimum image
         refresh : callable(list of field names) updating ghost copies
+        reduce_sum : callable(array) -> global sum (for the CSF net force); local if None
         """
         off, idx = nbr
         length, periodic = box
@@ -104,10 +107,24 @@ class Pipeline:
             refresh(["nhat", "mask"])
             self._curvature(parts.x, parts.nhat, parts.mask, parts.theta, n, off, idx,
                             length, periodic, *h_args, parts.kappa)
-            refresh(["p", "kappa"])
+            refresh(["p"])
         else:
             refresh(["theta", "p"])
         self._accel(parts.x, parts.v, parts.theta, parts.p, parts.rho, parts.phase,
                     parts.color, parts.normal, parts.kappa, parts.mask, n, off, idx,
                     length, periodic, *h_args, self.eta2, self.mass, self.mu,
-                    self.sigma, self.epsilon, parts.acc)
+                    self.sigma, self.epsilon, parts.acc, parts.acc_st)
+        if self.surface_tension:
+            self._remove_net_csf_force(parts, reduce_sum)
+
+    def _remove_net_csf_force(self, parts, reduce_sum):
+        """Subtract the discrete CSF net force as a uniform acceleration (module doc)."""
+        n = parts.n_owned
+        m = self.mass[parts.phase[:n]]
+        f = m[:, None] * parts.acc_st[:n]
+        local = np.concatenate([f.sum(axis=0), [np.sqrt((f * f).sum(axis=1)).sum(), m.sum()]])
+        tot = reduce_sum(local) if reduce_sum is not None else local
+        f_net, f_abs, m_tot = tot[:self.dim], tot[self.dim], tot[self.dim + 1]
+        self.csf_net_force = float(np.sqrt((f_net ** 2).sum()) / f_abs) if f_abs > 0 else 0.0
+        if self.zero_net_force:
+            parts.acc[:n] -= f_net / m_tot

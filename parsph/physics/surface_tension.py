@@ -11,12 +11,21 @@ Colour c = 1 in the liquid, 0 in the gas (``phase``).
   kappa_a = - sum_b N_b (n^_b - n^_a) . grad_a W_ab / theta_b
               / sum_b N_b W_ab / theta_b,       for N_a, else 0.
   n points into the liquid, so a circular drop of radius R has kappa = 1/R.
-* Force, eq. 2.19:  a_a = sigma kappa_a n_a / rho_a  ("point" form, the paper's).
-  The "pairwise" form (default) writes the same force density sigma kappa grad c~
-  with the momentum-conserving Hu & Adams gradient,
-  a_a = (sigma/m_a) sum_b kappa_ab (c~_a/theta_a^2 + c~_b/theta_b^2) grad_a W_ab,
-  kappa_ab the mean of the unmasked kappa of a and b, so that total momentum
-  is conserved to round-off; the point form is not exactly conservative.
+* Force, eq. 2.19:  a_a = sigma kappa_a n_a / rho_a for unmasked particles.
+
+Momentum. Unlike the pair terms (2.9, 2.10, 2.20), eq. 2.19 is not a sum of
+antisymmetric pair forces, so its discrete net force sum_a m_a a_a is not
+exactly zero (in the continuum the integral of sigma kappa n over a closed
+interface vanishes). With ``flow.csf_zero_net_force`` (default true) that
+discretisation residue is removed each step as a uniform acceleration
+-F_net / M of all particles (a Galilean correction that leaves relative
+motion unchanged), so total momentum is conserved to round-off; the residue
+|F_net| / sum_a |m_a a_a| is reported in stats.csv (``csf_net_force``).
+
+A pairwise momentum-conserving variant, sigma kappa_ab (c~_a/theta_a^2 +
+c~_b/theta_b^2) grad W, was tried and rejected: where kappa varies across the
+masked band it is not a gradient of c~, and it gave 40 % of the Laplace force
+on a static drop.
 """
 from numba import njit
 
@@ -27,18 +36,6 @@ def normal_threshold(h):
 
 
 @njit(inline="always", cache=True)
-def pair_curvature(kappa_a, kappa_b, mask_a, mask_b):
-    """kappa_ab for the pairwise CSF form: mean over the unmasked of a, b."""
-    if mask_a and mask_b:
-        return 0.5 * (kappa_a + kappa_b)
-    if mask_a:
-        return kappa_a
-    if mask_b:
-        return kappa_b
-    return 0.0
-
-
-@njit(inline="always", cache=True)
-def csf_pair(sigma, kappa_ab, c_a, c_b, inv_theta_a2, inv_theta_b2, f_ab):
-    """Scalar multiplying r_ab in m_a du_a/dt (pairwise CSF, eq. 2.19)."""
-    return sigma * kappa_ab * (c_a * inv_theta_a2 + c_b * inv_theta_b2) * f_ab
+def csf_acceleration(sigma, kappa_a, rho_a):
+    """Scalar multiplying n_a in du_a/dt (eq. 2.19)."""
+    return sigma * kappa_a / rho_a

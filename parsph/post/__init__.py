@@ -1,0 +1,1 @@
+"""Post-processing: reads a run directory back and writes figures and results."""
