@@ -20,8 +20,11 @@ demo: setup
 	$(PY) -m parsph post $(DEMO_DIR)
 	@echo "demo: figures in $(DEMO_DIR)/figures, numbers in $(DEMO_DIR)/summary.json"
 
+MPIRUN := mpirun --oversubscribe -x NUMBA_NUM_THREADS=1
 test: setup
 	$(PY) -m pytest -q tests/unit tests/validation -m "not slow"
+	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(MPIRUN) -n 3 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 
 test-slow: setup
 	$(PY) -m pytest -q tests/validation -m slow

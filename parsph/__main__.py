@@ -28,6 +28,8 @@ def _parser():
                        help="override a case key, e.g. --set resolution.L_over_h=128")
         if name == "run":
             p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
+            p.add_argument("--restart", metavar="latest|FILE",
+                           help="continue the run in output.dir from its latest (or the given) checkpoint")
             p.add_argument("-v", "--verbose", action="store_true")
     p = sub.add_parser("post", help="figures and diagnostics of a finished run")
     p.add_argument("run_dir")
@@ -59,6 +61,7 @@ def _run(case, args):
     from mpi4py import MPI
 
     from .decomposition.slabs import DecompositionError, Slabs
+    from .io.checkpoint import CheckpointError
     from .io.rundir import RunDirError
     from .log import configure
     from .simulation import RunFailed, run
@@ -68,8 +71,8 @@ def _run(case, args):
     configure(rank, getattr(args, "verbose", False))
     try:
         slabs = Slabs(comm, case)
-        summary = run(case, slabs, case.output.dir, overwrite=args.overwrite)
-    except (DecompositionError, RunDirError) as exc:
+        summary = run(case, slabs, case.output.dir, overwrite=args.overwrite, restart=args.restart)
+    except (DecompositionError, RunDirError, CheckpointError) as exc:
         # raised identically on every rank: rank 0 speaks, all exit cleanly
         if rank == 0:
             print(f"parsph: error: {exc}", file=sys.stderr)

@@ -94,6 +94,12 @@ SCHEMA: dict[str, Any] = {
                       f"a non-empty list from {list(OUTPUT_FIELDS)}"),
         "snapshots": Key("bool", True),
     },
+    "checkpoint": {
+        "every_steps": Key("int", None, _pos, "a positive integer or null", nullable=True),
+        "every_minutes": Key("float", 30.0, _pos, "> 0 (wall-clock minutes), or null", nullable=True),
+        "keep": Key("int", 2, _pos, "a positive integer"),
+        "at_end": Key("bool", True),
+    },
     "rayleigh_plateau": {
         "r0": Key("float", 0.1, lambda v: 0 < v < 0.5, "0 < r0 < L/2 = 0.5"),
         "u0": Key("float", 1.0, _pos, "> 0"),
@@ -248,6 +254,14 @@ class Output:
 
 
 @dataclass(frozen=True)
+class Checkpoint:
+    every_steps: int | None
+    every_minutes: float | None
+    keep: int
+    at_end: bool
+
+
+@dataclass(frozen=True)
 class Derived:
     """Every dimensional value a run uses (written to the resolved case.yaml)."""
     L: float
@@ -280,6 +294,7 @@ class Case:
     flow: Flow
     time: Time
     output: Output
+    checkpoint: Checkpoint
     params: dict            # the scene's own block, validated
     derived: Derived
     raw: dict = field(repr=False, default_factory=dict)   # the validated input tree
@@ -367,6 +382,7 @@ def build_case(raw):
                 flow=Flow(**flow_full), time=Time(**tm),
                 output=Output(dir=tree["output"]["dir"], fields=tuple(tree["output"]["fields"]),
                               snapshots=tree["output"]["snapshots"]),
+                checkpoint=Checkpoint(**tree["checkpoint"]),
                 params=params, derived=derived, raw=tree)
 
 

@@ -6,13 +6,16 @@ kick, global dt; stats and snapshots at their times.
 """
 import logging
 import math
+import os
 import time
 
 import numpy as np
+import yaml
 
 from . import __version__
 from .integrator import TimeStep, choose, drift, kick
-from .io import rundir, snapshot
+from .case import build_case
+from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
 from .particles import Particles
 from .physics.pipeline import Pipeline
@@ -33,13 +36,15 @@ BLOWUP_DENSITY_ERROR = 0.5
 class Simulation:
     """State and loop of one run on one communicator (through ``slabs``)."""
 
-    def __init__(self, case, slabs):
+    def __init__(self, case, slabs, init=None, state=None):
         self.case = case
         self.slabs = slabs
         self.pipeline = Pipeline(case)
         self.steps = TimeStep(case)
-        init = build_particles(case, slabs.x_lo, slabs.x_hi)
-        self.parts = Particles(case.dim, init["x"], init["v"], init["phase"], init["id"])
+        if init is None:
+            init = build_particles(case, slabs.x_lo, slabs.x_hi)
+        self.parts = Particles(case.dim, init["x"], init["v"], init["phase"], init["id"],
+                               acc=init.get("acc"))
         self.n_global = slabs.total(self.parts.n_owned)
         self.t = 0.0
         self.step = 0
@@ -53,14 +58,29 @@ class Simulation:
         self.nbr = None
         self.n_builds = 0
         self.timers = {"neighbours": 0.0, "stages": 0.0, "halo": 0.0, "update": 0.0}
+        self.force_rebuild = False
+        self.n_out = 0
+        if state is not None:          # a restart: the loop state of the checkpoint
+            self.t, self.step = float(state["t"]), int(state["step"])
+            self.travel = float(state["travel"])
+            self.n_out = int(state["n_out"])
+            self.force_rebuild = True
 
+    def loop_state(self):
+        """What a checkpoint needs besides the particles to continue exactly."""
+        return {"t": self.t, "step": self.step, "travel": self.travel, "n_out": self.n_out,
+                "time": self.t, "t_plus": self.t / self.case.derived.t_c, "dim": self.case.dim,
+                "case": self.case.to_yaml()}
     # -- one force evaluation ------------------------------------------------------------
     def forces(self):
         s, p = self.slabs, self.parts
         t0 = time.perf_counter()
-        rebuild = 2.0 * self.travel >= self.skin
+        forced = self.force_rebuild
+        rebuild = forced or 2.0 * self.travel >= self.skin
         if rebuild:
-            s.rebuild(p)
+            # the first build after a restart neither wraps nor resets the travel,
+            # so later builds (and wraps) fall on the same steps as without it
+            s.rebuild(p, wrap=not forced)
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
@@ -68,7 +88,9 @@ class Simulation:
         if rebuild:
             self.nbr = build_neighbour_list(p.x, p.n_owned, lo, length, periodic,
                                             self.support + self.skin, ids=p.id)
-            self.travel = 0.0
+            if not forced:
+                self.travel = 0.0
+            self.force_rebuild = False
             self.n_builds += 1
         nbr = self.nbr
         t2 = time.perf_counter()
@@ -165,43 +187,89 @@ class Simulation:
         return {k: v for k, v in all_fields.items() if k in self.case.output.fields}
 
 
-def run(case, slabs, run_dir, overwrite=False):
-    """Run ``case`` to time.end (or max_steps); returns the summary dict."""
+def _start(case, slabs, run_dir, overwrite, restart):
+    """A fresh Simulation, or one continued from a checkpoint (``restart``)."""
+    s = slabs
+    if restart is None:
+        rundir.prepare(run_dir, case.to_yaml(), overwrite, s.is_root(), s.comm)
+        return Simulation(case, slabs), None
+    rundir.require_existing(run_dir, s.comm)
+    path = None
+    err = None
+    if s.is_root():
+        try:
+            path = checkpoint.resolve(run_dir, restart)
+        except checkpoint.CheckpointError as exc:
+            err = str(exc)
+    path, err = s.comm.bcast((path, err), root=0)
+    if err:
+        raise checkpoint.CheckpointError(err)
+    init, state = checkpoint.read_share(path, s.comm)
+    old = build_case(yaml.safe_load(state["case"]))
+    if old.derived != case.derived or old.scene != case.scene or old.flow != case.flow:
+        raise checkpoint.CheckpointError(
+            f"--restart: checkpoint {path!r} was written by a different case "
+            "(scene, flow or resolution differ); only time, output and checkpoint keys may change")
+    return Simulation(case, slabs, init=init, state=state), path
+
+
+def run(case, slabs, run_dir, overwrite=False, restart=None):
+    """Run ``case`` to time.end (or max_steps); returns the summary dict.
+
+    ``restart`` ('latest' or a checkpoint path) continues the run in ``run_dir``.
+    """
     c, d, s = case, case.derived, slabs
     root = s.is_root()
-    rundir.prepare(run_dir, case.to_yaml(), overwrite, root, s.comm)
     wall0 = time.perf_counter()
-    sim = Simulation(case, slabs)
+    sim, restart_path = _start(case, slabs, run_dir, overwrite, restart)
+    if restart_path:
+        log.info("restart from %s at step %d (t+ %.4f) on %d rank(s)", restart_path, sim.step,
+                 sim.t / d.t_c, s.size)
     log.info("scene %s, dim %d, %d particles on %d rank(s); h = %.5g, dr = %.5g, t_c = %.5g",
              c.scene, c.dim, sim.n_global, s.size, d.h, d.dr, d.t_c)
     log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g); stages: %s",
              d.sound_speed_l, d.sound_speed_g, d.B, sim.pipeline.describe())
-    stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), root)
+    stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), root,
+                               append=restart_path is not None)
     t_end = c.time.end * d.t_c
     out_dt = c.time.output_every * d.t_c
     max_steps = c.time.max_steps or 10 ** 12
+    ck = c.checkpoint
     status = "completed"
     summary = {"scene": c.scene, "dim": c.dim, "n_particles": sim.n_global, "n_ranks": s.size,
                "version": __version__}
-    n_out = 0
+    io_bytes, io_seconds = 0, 0.0
+    loop0 = None
     try:
         t0 = time.perf_counter()
-        sim.forces()
-        compile_s = time.perf_counter() - t0
-        log.info("first force evaluation (includes any Numba compilation): %.1f s", compile_s)
+        if restart_path is None:
+            sim.forces()
+            log.info("first force evaluation (includes any Numba compilation): %.1f s",
+                     time.perf_counter() - t0)
         sim.dt, sim.dt_limit = sim.global_dt()
         log.info("time step %.4g (binding limit: %s); limits acoustic/viscous/capillary/force "
-                 "= %s", sim.dt, sim.dt_limit,
-                 " / ".join(f"{v:.3g}" for v in s.min(sim.steps.local_limits(sim.parts.v, sim.parts.acc))))
+                 "= %s", sim.dt, sim.dt_limit, " / ".join(
+                     f"{v:.3g}" for v in s.min(sim.steps.local_limits(
+                         sim.parts.v[:sim.parts.n_owned], sim.parts.acc[:sim.parts.n_owned]))))
 
         def output():
-            nonlocal n_out
+            nonlocal io_bytes, io_seconds
             if c.output.snapshots:
-                attrs = {"time": sim.t, "t_plus": sim.t / d.t_c, "step": sim.step,
-                         "dim": c.dim, "case": case.to_yaml()}
-                snapshot.write_snapshot(snapshot.snapshot_path(run_dir, n_out), s.comm,
-                                        sim.snapshot_fields(), attrs)
-            n_out += 1
+                t1 = time.perf_counter()
+                path = snapshot.snapshot_path(run_dir, sim.n_out)
+                snapshot.write_snapshot(path, s.comm, sim.snapshot_fields(), sim.loop_state())
+                io_seconds += time.perf_counter() - t1
+                if root:
+                    io_bytes += os.path.getsize(path)
+                    xdmf.write_xdmf(run_dir, snapshot.list_snapshots(run_dir))
+            sim.n_out += 1
+
+        def save_checkpoint():
+            t1 = time.perf_counter()
+            path = checkpoint.write_checkpoint(run_dir, s.comm, sim.parts, sim.loop_state(), ck.keep)
+            if root:
+                log.info("checkpoint %s (%.3g MB in %.2f s)", os.path.basename(path),
+                         os.path.getsize(path) / 1e6, time.perf_counter() - t1)
 
         def log_stats():
             st = sim.stats()
@@ -210,22 +278,30 @@ def run(case, slabs, run_dir, overwrite=False):
             sim.check_health(st)
             return st
 
-        log_stats()
-        output()
+        if restart_path is None:
+            log_stats()
+            output()
         loop0 = time.perf_counter()
-        last_progress = loop0
+        last_progress = last_ckpt = loop0
         steps0 = sim.step
         while sim.t < t_end * (1 - 1e-12) and sim.step < max_steps:
-            t_next = min(n_out * out_dt, t_end)
+            t_next = min(sim.n_out * out_dt, t_end)
             dt = min(sim.dt, t_next - sim.t)
             sim.advance(dt)
             sim.dt, sim.dt_limit = sim.global_dt()
             reached = sim.t >= t_next * (1 - 1e-12)
             if sim.step % c.time.stats_every == 0 or reached:
-                st = log_stats()
+                log_stats()
             if reached:
                 output()
             now = time.perf_counter()
+            due = ck.every_steps is not None and sim.step % ck.every_steps == 0
+            if not due and ck.every_minutes is not None and sim.step % 10 == 0:
+                # rank 0's clock decides, so that every rank takes part
+                due = bool(s.comm.bcast(now - last_ckpt >= 60.0 * ck.every_minutes, root=0))
+            if due:
+                save_checkpoint()
+                last_ckpt = time.perf_counter()
             if now - last_progress >= c.time.progress_seconds:
                 last_progress = now
                 done = sim.step - steps0
@@ -237,6 +313,8 @@ def run(case, slabs, run_dir, overwrite=False):
         if sim.step >= max_steps and sim.t < t_end * (1 - 1e-12):
             log.info("stopped at time.max_steps = %d (t+ %.4f)", max_steps, sim.t / d.t_c)
             log_stats()
+        if ck.at_end:
+            save_checkpoint()
     except Exception as exc:   # noqa: BLE001 - reported in summary, re-raised
         status = f"failed: {exc}"
         log.error("run failed: %s", exc)
@@ -245,15 +323,22 @@ def run(case, slabs, run_dir, overwrite=False):
         stats.close()
         wall = time.perf_counter() - wall0
         steps = sim.step
-        loop_wall = max(time.perf_counter() - (locals().get("loop0") or wall0), 1e-12)
+        loop_wall = max(time.perf_counter() - (loop0 or wall0), 1e-12)
         summary.update({
             "steps": steps, "t_end_plus": sim.t / d.t_c, "wall_seconds": wall,
-            "particle_steps_per_second": steps * sim.n_global / loop_wall if steps else 0.0,
+            "particle_steps_per_second": (steps - (steps0 if loop0 else 0)) * sim.n_global / loop_wall
+            if steps else 0.0,
             "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
             "neighbour_builds": sim.n_builds,
             "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
-            "stages": sim.pipeline.describe(), "snapshots": n_out, "status": status})
+            "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,
+            "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status})
+        if restart_path:
+            summary["restarted_from"] = restart_path
         rundir.write_summary(run_dir, summary, root)
+    if io_bytes:
+        log.info("snapshots: %.3g MB written at %.3g MB/s", io_bytes / 1e6,
+                 io_bytes / 1e6 / max(io_seconds, 1e-9))
     log.info("done: %d steps to t+ %.4f in %s (%.3g particle-steps/s)", summary["steps"],
              summary["t_end_plus"], _hms(summary["wall_seconds"]), summary["particle_steps_per_second"])
     return summary

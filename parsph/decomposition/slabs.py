@@ -91,11 +91,16 @@ class Slabs:
         """Rank owning each x coordinate under the current bounds."""
         return np.clip(np.searchsorted(self.bounds, x0, side="right") - 1, 0, self.size - 1)
 
-    def rebuild(self, parts):
-        """At a neighbour-list rebuild: wrap, rebalance if needed, migrate, new ghosts."""
+    def rebuild(self, parts, wrap=True):
+        """At a neighbour-list rebuild: wrap, rebalance if needed, migrate, new ghosts.
+
+        ``wrap=False`` (the first build after a restart) leaves positions as they
+        are, so that a restarted run repeats the uninterrupted one bit for bit.
+        """
         t0 = time.perf_counter()
         parts.drop_ghosts()
-        self.wrap(parts.x)
+        if wrap:
+            self.wrap(parts.x)
         counts = self.comm.allgather(parts.n_owned)
         self.imbalance = max(counts) / (sum(counts) / self.size) - 1.0 if sum(counts) else 0.0
         if self.size > 1 and self.imbalance > self.imbalance_threshold:

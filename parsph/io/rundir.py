@@ -36,13 +36,15 @@ def prepare(run_dir, case_yaml, overwrite, is_root, comm):
 class StatsWriter:
     """stats.csv: one row per logged step (rank 0 only)."""
 
-    def __init__(self, path, columns, active):
+    def __init__(self, path, columns, active, append=False):
         self.active = active
         self.columns = list(columns)
         if active:
-            self._fh = open(path, "w", newline="")
+            resume = append and os.path.exists(path)
+            self._fh = open(path, "a" if resume else "w", newline="")
             self._w = csv.writer(self._fh)
-            self._w.writerow(self.columns)
+            if not resume:
+                self._w.writerow(self.columns)
 
     def row(self, values):
         if self.active:
@@ -52,6 +54,13 @@ class StatsWriter:
     def close(self):
         if self.active:
             self._fh.close()
+
+
+def require_existing(run_dir, comm):
+    """A restart continues a run directory that must exist."""
+    ok = comm.bcast(os.path.isdir(run_dir) if comm.Get_rank() == 0 else None, root=0)
+    if not ok:
+        raise RunDirError(f"--restart: run directory {run_dir!r} not found")
 
 
 def write_summary(run_dir, summary, is_root):

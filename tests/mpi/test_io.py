@@ -1,0 +1,86 @@
+"""Parallel HDF5 output and restart on any rank count (run under mpirun -n 2 and -n 3)."""
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from parsph.case import build_case
+from parsph.decomposition.slabs import Slabs
+from parsph.io.checkpoint import list_checkpoints
+from parsph.io.snapshot import list_snapshots, read_snapshot
+from parsph.simulation import run
+
+RAW = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 24, "h_over_dr": 2.0},
+       "flow": {"epsilon": 0.5}, "time": {"end": 1.0, "output_every": 0.004, "stats_every": 5},
+       "checkpoint": {"every_minutes": None}}
+
+
+def _shared_dir(comm):
+    d = tempfile.mkdtemp(prefix="parsph_io_") if comm.Get_rank() == 0 else None
+    return comm.bcast(d, root=0)
+
+
+def _run(comm, run_dir, max_steps, restart=None):
+    raw = {**RAW, "time": {**RAW["time"], "max_steps": max_steps}, "output": {"dir": run_dir}}
+    case = build_case(raw)
+    return run(case, Slabs(comm, case), run_dir, overwrite=restart is None, restart=restart)
+
+
+def _final(run_dir):
+    with h5py.File(list_checkpoints(run_dir)[-1]) as fh:
+        ids = fh["particles/id"][()]
+        o = np.argsort(ids)
+        return {k: fh["particles"][k][()][o] for k in ("id", "x", "v", "acc")}, dict(fh.attrs)
+
+
+@pytest.mark.mpi(min_size=2)
+def test_collective_snapshot_equals_serial_and_xdmf_names_existing_datasets():
+    comm = MPI.COMM_WORLD
+    base = _shared_dir(comm)
+    _run(comm, os.path.join(base, "par"), 10)
+    if comm.Get_rank() == 0:
+        _run(MPI.COMM_SELF, os.path.join(base, "ser"), 10)
+        for fp, fs in zip(list_snapshots(os.path.join(base, "par")), list_snapshots(os.path.join(base, "ser"))):
+            a, aa = read_snapshot(fp)
+            b, ba = read_snapshot(fs)
+            assert aa["n_ranks"] == comm.Get_size() and ba["n_ranks"] == 1
+            oa, ob = np.argsort(a["id"]), np.argsort(b["id"])
+            for k in b:
+                assert np.array_equal(a[k][oa], b[k][ob]), k
+        run_dir = os.path.join(base, "par")
+        tree = ET.parse(os.path.join(run_dir, "snapshots.xdmf"))
+        items = [e.text for e in tree.iter("DataItem") if e.get("Format") == "HDF"]
+        assert items
+        for it in items:
+            fname, dset = it.split(":")
+            with h5py.File(os.path.join(run_dir, fname)) as fh:
+                assert dset in fh
+    comm.Barrier()
+
+
+@pytest.mark.mpi(min_size=2)
+def test_restart_on_another_rank_count_matches_uninterrupted():
+    """2N steps == N steps on 1 rank + restart on this job's ranks + N steps."""
+    comm = MPI.COMM_WORLD
+    base = _shared_dir(comm)
+    n = 30
+    _run(comm, os.path.join(base, "straight"), 2 * n)
+    split = os.path.join(base, "split")
+    if comm.Get_rank() == 0:
+        _run(MPI.COMM_SELF, split, n)
+    comm.Barrier()
+    _run(comm, split, 2 * n, restart="latest")
+    if comm.Get_rank() == 0:
+        a, sa = _final(os.path.join(base, "straight"))
+        b, sb = _final(split)
+        assert int(sa["step"]) == int(sb["step"]) == 2 * n
+        assert np.array_equal(a["id"], b["id"])
+        for k in ("x", "v", "acc"):
+            rel = np.abs(a[k] - b[k]).max() / max(np.abs(a[k]).max(), 1e-300)
+            assert rel < 1e-12, (k, rel)
+            assert np.array_equal(a[k], b[k]), f"{k} not bit for bit ({rel:.1e})"
+    comm.Barrier()

@@ -1,0 +1,67 @@
+"""The command line: exit codes, messages, and a run directory per DESIGN.md."""
+import json
+import os
+import subprocess
+import sys
+
+import h5py
+import pytest
+
+MPI_ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "NUMBA_NUM_THREADS": "1"}
+
+
+def _case(tmp_path, text):
+    p = tmp_path / "case.yaml"
+    p.write_text(text)
+    return str(p)
+
+
+def test_run_writes_the_run_directory(tmp_path):
+    case = _case(tmp_path, f"""
+scene: drop
+dim: 2
+resolution: {{L_over_h: 16, h_over_dr: 2.0}}
+time: {{end: 0.05, output_every: 0.025}}
+output: {{dir: {tmp_path}/run}}
+drop: {{radius: 0.25}}
+""")
+    r = subprocess.run([sys.executable, "-m", "parsph", case], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    run = tmp_path / "run"
+    summary = json.loads((run / "summary.json").read_text())
+    for key in ("scene", "dim", "n_particles", "n_ranks", "steps", "t_end_plus", "wall_seconds",
+                "particle_steps_per_second", "status"):
+        assert key in summary
+    assert summary["status"] == "completed" and summary["t_end_plus"] == pytest.approx(0.05)
+    assert "derived" in (run / "case.yaml").read_text()
+    header = (run / "stats.csv").read_text().splitlines()[0].split(",")
+    for col in ("step", "t", "t_plus", "dt", "kinetic_energy", "max_density_error_liquid",
+                "max_density_error_gas", "wall_seconds"):
+        assert col in header
+    snaps = sorted(os.listdir(run / "snapshots"))
+    assert snaps == ["snap_000000.h5", "snap_000001.h5", "snap_000002.h5"]
+    with h5py.File(run / "snapshots" / snaps[-1]) as fh:
+        assert fh["particles/x"].shape == (32 * 32, 2)
+        for k in ("v", "rho", "p", "phase", "id", "color"):
+            assert len(fh["particles"][k]) == 32 * 32
+        for a in ("time", "t_plus", "step", "dim", "n_ranks", "case", "version"):
+            assert a in fh.attrs
+    # a second run into the same directory is refused without --overwrite
+    r = subprocess.run([sys.executable, "-m", "parsph", case], capture_output=True, text=True)
+    assert r.returncode == 2 and "--overwrite" in r.stderr
+
+
+def test_too_many_ranks_names_the_largest_that_works(tmp_path):
+    case = _case(tmp_path, f"""
+scene: drop
+resolution: {{L_over_h: 8, h_over_dr: 2.0}}
+output: {{dir: {tmp_path}/run}}
+drop: {{radius: 0.3}}
+""")
+    r = subprocess.run(["mpirun", "-n", "4", "--oversubscribe", sys.executable, "-m", "parsph", case],
+                       capture_output=True, text=True, env=MPI_ENV, timeout=300)
+    assert r.returncode != 0
+    assert "at most 3 ranks" in r.stderr
+    assert r.stderr.count("at most 3 ranks") == 1          # printed once, by rank 0
+    assert not (tmp_path / "run").exists()

@@ -1,0 +1,59 @@
+"""Checkpoints survive an interrupted write; restart on one rank repeats the run."""
+import os
+
+import h5py
+import numpy as np
+from mpi4py import MPI
+
+from parsph.case import build_case
+from parsph.decomposition.slabs import Slabs
+from parsph.io import checkpoint
+from parsph.simulation import run
+
+RAW = {"scene": "drop", "dim": 2, "resolution": {"L_over_h": 16, "h_over_dr": 2.0},
+       "flow": {"epsilon": 0.3}, "drop": {"radius": 0.25, "mode": 2, "amplitude": 0.1},
+       "time": {"end": 10.0, "output_every": 5.0}, "checkpoint": {"every_steps": 20, "keep": 2}}
+
+
+def _run(run_dir, max_steps, restart=None):
+    case = build_case({**RAW, "time": {**RAW["time"], "max_steps": max_steps},
+                       "output": {"dir": str(run_dir)}})
+    return run(case, Slabs(MPI.COMM_SELF, case), str(run_dir), overwrite=restart is None,
+               restart=restart)
+
+
+def _state(path):
+    with h5py.File(path) as fh:
+        o = np.argsort(fh["particles/id"][()])
+        return {k: fh["particles"][k][()][o] for k in ("x", "v")}
+
+
+def test_interrupted_checkpoint_leaves_previous_one_used(tmp_path):
+    run_dir = tmp_path / "run"
+    _run(run_dir, 60)
+    files = checkpoint.list_checkpoints(str(run_dir))
+    assert [os.path.basename(f) for f in files] == ["ckpt_000000060.h5"] or len(files) == 2
+    assert len(files) <= 2                                   # pruned to keep = 2
+    good = files[-1]
+    d = checkpoint.checkpoint_dir(str(run_dir))
+    # a write killed half-way leaves only its temporary file ...
+    (tmp_path / "run" / "checkpoints" / "ckpt_000000080.h5.tmp").write_bytes(b"\x89HDF\r\n" + b"\0" * 100)
+    # ... and a damaged file under a final name is skipped as unreadable
+    with open(good, "rb") as fh:
+        head = fh.read(2048)
+    with open(os.path.join(d, "ckpt_000000099.h5"), "wb") as fh:
+        fh.write(head)
+    assert checkpoint.resolve(str(run_dir), "latest") == good
+    summary = _run(run_dir, 100, restart="latest")
+    assert summary["status"] == "completed" and summary["steps"] == 100
+    assert summary["restarted_from"] == good
+
+
+def test_restart_repeats_uninterrupted_run_on_one_rank(tmp_path):
+    _run(tmp_path / "a", 80)
+    _run(tmp_path / "b", 40)
+    _run(tmp_path / "b", 80, restart="latest")
+    a = _state(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1])
+    b = _state(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1])
+    for k in a:
+        assert np.array_equal(a[k], b[k])
