@@ -10,7 +10,7 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 NP ?= 1
 DEMO_DIR ?= runs/demo_rp2d_L64
 
-.PHONY: setup demo test test-unit test-validation test-slow clean
+.PHONY: setup demo test test-slow bench clean
 
 setup:
 	@bash scripts/setup.sh
@@ -28,6 +28,11 @@ test: setup
 
 test-slow: setup
 	$(PY) -m pytest -q tests/validation -m slow
+
+bench: setup
+	$(PY) benchmarks/compile_time.py
+	$(PY) benchmarks/throughput.py
+	$(MPIRUN) -n 2 $(PY) benchmarks/throughput.py --cases 2d_L64,2d_L128,2d_L256,3d_L32
 
 clean:
 	rm -rf runs .pytest_cache

@@ -7,9 +7,19 @@ Writes ``RUN_DIR/figures/``:
 * ``particles.png``: the particles (liquid dark) at a row of output times,
   like the paper's Fig. 1/5 (the xy plane; in 3D the liquid seen along z).
 
-and adds ``min_neck_over_r0`` (with its t+) to ``summary.json``. The paper's
-grid-based interface, break-up time and droplets are the post-processing
-issue's work.
+and, for the Rayleigh-Plateau scene, the paper's grid-based analysis
+(:mod:`parsph.post.grid`, :mod:`parsph.post.breakup`, :mod:`parsph.post.droplets`):
+
+* ``interface.png``: the c = 0.5 isoline (2D) of the colour grid at a row of
+  times (Figs. 2, 4, 5); in 3D the c = 0.5 contour of the central xy slice;
+* ``growth.png``: the disturbance growth of eq. 3.6 against t+ (Figs. 3, 8);
+* ``breakup_profile.png``: the colour along the axis at the first snapshot
+  after break-up (Fig. 6);
+
+and adds to ``summary.json``: ``breakup_time_plus`` (null without break-up),
+``breakup_time_resolution_plus`` (the snapshot spacing around it),
+``disturbance_growth`` {t_plus, value}, ``droplets`` (at the last snapshot),
+``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis``.
 """
 import csv
 import json
@@ -17,7 +27,10 @@ import os
 
 import numpy as np
 
+import yaml
+
 from ..io.snapshot import list_snapshots, read_snapshot
+from . import breakup, droplets, grid
 
 
 def _stats(run_dir):
@@ -79,9 +92,91 @@ def post_run(run_dir, n_panels=6):
         fig.tight_layout()
         fig.savefig(os.path.join(fig_dir, "particles.png"), dpi=130)
         plt.close(fig)
+    if snaps:
+        first = read_snapshot(snaps[0])[1]
+        case = yaml.safe_load(first["case"])
+        if case.get("scene") == "rayleigh_plateau":
+            results.update(_rayleigh_plateau(snaps, case, fig_dir, plt))
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
     summary.update(results)
     with open(path, "w") as fh:
         json.dump(summary, fh, indent=2)
     return results
+
+
+def _rayleigh_plateau(snaps, case, fig_dir, plt):
+    """The paper's grid analysis of a Rayleigh-Plateau run (see module doc)."""
+    d = case["derived"]
+    dim, L, dr, h = case["dim"], d["L"], d["dr"], d["h"]
+    r0 = case["rayleigh_plateau"]["r0"]
+    masses = np.array([d["mass_g"], d["mass_l"]])
+    rows = []
+    grids = []
+    for path in snaps:
+        f, a = read_snapshot(path)
+        vol = masses[f["phase"]] / f["rho"]
+        c = grid.colour_grid(f["x"], f["phase"].astype(float), vol, dim, L, dr, h)
+        rows.append((float(a["t_plus"]), breakup.axis_colour_min(c), breakup.ligament_radius(c, dr),
+                     breakup.r_max(c, dr, L)))
+        grids.append(c if dim == 2 else c[:, :, c.shape[2] // 2])
+    t = np.array([r[0] for r in rows])
+    axis = np.array([r[1] for r in rows])
+    lig = np.array([r[2] for r in rows])
+    growth = (np.array([r[3] for r in rows]) - r0) / r0
+    out = {"disturbance_growth": {"t_plus": t.tolist(), "value": growth.tolist()}}
+    if dim == 2:
+        tb = breakup.first_crossing(t, axis, 0.5)
+    else:
+        tb = breakup.first_crossing(t, lig, 0.05 * r0)
+        out["breakup_time_plus_axis"] = breakup.first_crossing(t, axis, 0.5)
+    out["breakup_time_plus"] = tb
+    spacing = float(np.median(np.diff(t))) if len(t) > 1 else None
+    out["breakup_time_resolution_plus"] = spacing
+    out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
+                                  if spacing else "single snapshot")
+    last = read_snapshot(snaps[-1])[0]
+    vol = masses[last["phase"]] / last["rho"]
+    c_last = grid.colour_grid(last["x"], last["phase"].astype(float), vol, dim, L, dr, h)
+    out["droplets"] = droplets.find_droplets(c_last, dr, L, r0)
+
+    n = grids[0].shape[0]
+    ax_c = grid.grid_axes(n, dr)
+    pick = np.unique(np.linspace(0, len(grids) - 1, 6).round().astype(int))
+    fig, axes = plt.subplots(1, len(pick), figsize=(2.6 * len(pick), 2.9), squeeze=False)
+    for ax, k in zip(axes[0], pick):
+        ax.contour(ax_c, ax_c, grids[k].T, levels=[0.5], colors="k", linewidths=1)
+        ax.set_aspect("equal")
+        ax.set(xlim=(0, L), ylim=(0, L), xticks=[], yticks=[], title=f"t+ = {t[k]:.2f}")
+    fig.suptitle("interface c = 0.5" + ("" if dim == 2 else " (central xy slice)"))
+    fig.tight_layout()
+    fig.savefig(os.path.join(fig_dir, "interface.png"), dpi=130)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(t, growth, "o-", ms=3)
+    ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)")
+    if tb is not None:
+        ax.axvline(tb, color="r", lw=0.8, label=f"break-up t+ = {tb:.3f}")
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(fig_dir, "growth.png"), dpi=110)
+    plt.close(fig)
+
+    if tb is not None:
+        k = int(np.searchsorted(t, tb))
+        k = min(k, len(grids) - 1)
+        g = grids[k]
+        line = 0.5 * (g[:, n // 2 - 1] + g[:, n // 2])
+        fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+        axs[0].contour(ax_c, ax_c, g.T, levels=[0.5], colors="k")
+        axs[0].set_aspect("equal")
+        axs[0].set(title=f"interface at t+ = {t[k]:.3f}")
+        axs[1].plot(ax_c, line)
+        axs[1].axhline(0.5, color="r", lw=0.8)
+        axs[1].set(xlabel="x / L", ylabel="colour on the axis", ylim=(0, 1.05))
+        fig.tight_layout()
+        fig.savefig(os.path.join(fig_dir, "breakup_profile.png"), dpi=110)
+        plt.close(fig)
+    out["min_neck_over_r0_grid"] = float(lig.min() / r0)
+    return out

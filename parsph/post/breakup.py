@@ -1,0 +1,58 @@
+"""Break-up time and disturbance growth from colour grids of successive snapshots.
+
+* 2D (paper section 3.2): break-up is the first time the colour drops to 0.5
+  anywhere on the symmetry line of the column (y = L/2).
+* 3D: DS2005's definition, the first time the thinnest ligament's radius
+  (equivalent radius of the c >= 0.5 area of the thinnest x-slice) reaches
+  0.05 r0, and separately the first time c on the axis drops below 0.5.
+* Disturbance growth, eq. 3.6: (r_max(t) - r0) / r0 with r_max the largest
+  distance from the axis of a cell with c >= 0.5.
+
+Between two snapshots the crossing time is interpolated linearly in the
+measured quantity; the resolution of the estimate is the snapshot spacing,
+reported with it.
+"""
+import numpy as np
+
+
+def axis_colour_min(c):
+    """Smallest colour on the column's axis (y = L/2 (, z = L/2)) of a grid."""
+    n = c.shape[1]
+    lo, hi = n // 2 - 1, n // 2          # the two rows of nodes beside the axis
+    if c.ndim == 2:
+        line = 0.5 * (c[:, lo] + c[:, hi])
+    else:
+        line = 0.25 * (c[:, lo, lo] + c[:, lo, hi] + c[:, hi, lo] + c[:, hi, hi])
+    return float(line.min())
+
+
+def ligament_radius(c, dr, threshold=0.5):
+    """Thinnest slice: the half-width (2D) or equivalent radius (3D) of c >= 0.5."""
+    inside = c >= threshold
+    area = inside.reshape(inside.shape[0], -1).sum(axis=1) * dr ** (c.ndim - 1)
+    size = area / 2.0 if c.ndim == 2 else np.sqrt(area / np.pi)
+    return float(size.min())
+
+
+def r_max(c, dr, L, threshold=0.5):
+    """Largest distance from the axis of a node with c >= threshold."""
+    n = c.shape[1]
+    y = (np.arange(n) + 0.5) * dr - 0.5 * L
+    inside = c >= threshold
+    if c.ndim == 2:
+        r = np.abs(y)[None, :]
+    else:
+        r = np.sqrt(y[None, :, None] ** 2 + y[None, None, :] ** 2)
+    r = np.broadcast_to(r, c.shape)
+    return float(r[inside].max() + 0.5 * dr) if inside.any() else 0.0
+
+
+def first_crossing(times, values, level):
+    """First time ``values`` falls to ``level``, linearly interpolated; None if never."""
+    for k in range(len(values)):
+        if values[k] <= level:
+            if k == 0:
+                return float(times[0])
+            t0, t1, v0, v1 = times[k - 1], times[k], values[k - 1], values[k]
+            return float(t0 + (t1 - t0) * (v0 - level) / (v0 - v1))
+    return None

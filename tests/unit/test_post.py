@@ -1,0 +1,98 @@
+"""Post-processing: colour grid, break-up detector, droplet finder."""
+import numpy as np
+import pytest
+
+from parsph.case import build_case
+from parsph.post import breakup, droplets, grid
+from parsph.scenes import build_particles
+
+
+def _colour(case):
+    p = build_particles(case)
+    d = case.derived
+    vol = np.full(len(p["x"]), 1.0 / d.theta0)          # lattice volume 1/theta
+    return grid.colour_grid(p["x"], p["phase"].astype(float), vol, case.dim, d.L, d.dr, d.h), d
+
+
+def _crossing(profile, coords, level=0.5):
+    k = np.flatnonzero((profile[:-1] - level) * (profile[1:] - level) <= 0)[0]
+    return coords[k] + (coords[k + 1] - coords[k]) * (profile[k] - level) / (profile[k] - profile[k + 1])
+
+
+def test_grid_colour_puts_the_strip_interface_within_half_dr():
+    case = build_case({"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 64}})
+    c, d = _colour(case)
+    y = grid.grid_axes(c.shape[1], d.dr)
+    upper = [_crossing(c[i, c.shape[1] // 2:], y[c.shape[1] // 2:]) for i in range(0, c.shape[0], 7)]
+    assert np.abs(np.array(upper) - 0.5 - 0.1).max() < d.dr / 2
+    assert c.max() == pytest.approx(1.0, abs=2e-3) and c.min() == 0.0
+
+
+def test_grid_colour_puts_the_circle_interface_within_half_dr():
+    case = build_case({"scene": "drop", "dim": 2, "resolution": {"L_over_h": 64},
+                       "drop": {"radius": 0.2}})
+    c, d = _colour(case)
+    n = c.shape[0]
+    ax = grid.grid_axes(n, d.dr)
+    for ang in np.linspace(0, np.pi / 2, 7):
+        r = np.linspace(0.1, 0.3, 401)
+        from scipy.ndimage import map_coordinates
+        xs, ys = 0.5 + r * np.cos(ang), 0.5 + r * np.sin(ang)
+        prof = map_coordinates(c, [xs / d.dr - 0.5, ys / d.dr - 0.5], order=1)
+        assert abs(_crossing(prof, r) - 0.2) < d.dr / 2
+    del ax
+
+
+def _column(n, L, radius_of_x, delta):
+    dr = L / n
+    ax = (np.arange(n) + 0.5) * dr
+    X, Y = np.meshgrid(ax, ax, indexing="ij")
+    R = radius_of_x(ax)[:, None]
+    return 0.5 * (1 - np.tanh((np.abs(Y - 0.5 * L) - R) / delta))
+
+
+def test_breakup_detector_finds_a_known_pinch_time():
+    """A 2D column pinched at x = 0 to zero width at t+ = 1.234 (synthetic snapshots)."""
+    L, n, r0, tb = 1.0, 128, 0.1, 1.234
+    dr = L / n
+    times = np.arange(0.0, 2.0, 0.05)
+    axis = []
+    for t in times:
+        rmin = r0 * (1 - t / tb)             # the neck's half-width, zero at tb
+        def radius(x, rmin=rmin):
+            dist = np.minimum(x, L - x)
+            return r0 - (r0 - rmin) * np.exp(-(dist / 0.15) ** 2)
+        c = _column(n, L, radius, dr)
+        axis.append(breakup.axis_colour_min(c))
+    found = breakup.first_crossing(times, np.array(axis), 0.5)
+    assert found == pytest.approx(tb, abs=0.05)            # within one snapshot spacing
+    assert breakup.first_crossing(times, np.ones_like(times), 0.5) is None
+
+
+def test_ligament_criterion_3d_finds_005_r0():
+    r0, tb = 0.1, 2.0
+    times = np.linspace(0, 3, 31)
+    radius = np.maximum(r0 * (1 - times / 2.2), 0.0)     # reaches 0.05 r0 at 2.2 * 0.95
+    assert breakup.first_crossing(times, radius, 0.05 * r0) == pytest.approx(2.2 * 0.95, abs=1e-9)
+    del tb
+
+
+def test_droplets_straddling_the_periodic_boundary():
+    n, L = 100, 1.0
+    dr = L / n
+    ax = (np.arange(n) + 0.5) * dr
+    X, Y, Z = np.meshgrid(ax, ax, ax, indexing="ij")
+    c = np.zeros((n, n, n))
+    spheres = [((0.02, 0.5, 0.97), 0.15), ((0.5, 0.45, 0.5), 0.08)]
+    for (cx, cy, cz), R in spheres:
+        d = [np.minimum(np.abs(A - a), L - np.abs(A - a)) for A, a in ((X, cx), (Y, cy), (Z, cz))]
+        r = np.sqrt(sum(q * q for q in d))
+        c = np.maximum(c, 0.5 * (1 - np.tanh((r - R) / dr)))
+    found = droplets.find_droplets(c, dr, L, r0=0.1)
+    assert len(found) == 2
+    assert found[0]["role"] == "main" and found[1]["role"] == "satellite"
+    for drop, ((cx, cy, cz), R) in zip(found, spheres):
+        assert drop["volume"] == pytest.approx(4 / 3 * np.pi * R ** 3, rel=0.02)
+        got = np.array(drop["centroid"])
+        want = np.array([cx, cy, cz])
+        assert np.abs((got - want + 0.5) % 1.0 - 0.5).max() < dr
