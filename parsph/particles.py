@@ -8,17 +8,17 @@ import numpy as np
 
 # fields that travel with a particle (migration, checkpoints) and their dtypes
 CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64,
-           "phase": np.int8, "id": np.int64}
+           "phase": np.int8, "id": np.int64, "x_build": np.float64}
 # fields recomputed every step by the stages
 STAGE = {"theta": np.float64, "rho": np.float64, "p": np.float64, "color": np.float64,
          "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64, "acc_st": np.float64}
-VECTOR = {"x", "v", "acc", "normal", "nhat", "acc_st"}
+VECTOR = {"x", "v", "acc", "normal", "nhat", "acc_st", "x_build"}
 
 
 class Particles:
     """Arrays of one rank's particles; ``n_owned`` first, then ghosts."""
 
-    def __init__(self, dim, x, v, phase, ids, acc=None):
+    def __init__(self, dim, x, v, phase, ids, acc=None, x_build=None):
         self.dim = dim
         self.n_owned = len(x)
         self.x = np.ascontiguousarray(x, np.float64)
@@ -26,6 +26,8 @@ class Particles:
         self.phase = np.ascontiguousarray(phase, np.int8)
         self.id = np.ascontiguousarray(ids, np.int64)
         self.acc = np.zeros_like(self.x) if acc is None else np.ascontiguousarray(acc, np.float64)
+        # positions at the last neighbour-list build (owned only): the Verlet test
+        self.x_build = self.x.copy() if x_build is None else np.ascontiguousarray(x_build, np.float64)
         self._alloc_stage(self.n_owned)
 
     @property

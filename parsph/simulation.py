@@ -44,15 +44,16 @@ class Simulation:
         if init is None:
             init = build_particles(case, slabs.x_lo, slabs.x_hi)
         self.parts = Particles(case.dim, init["x"], init["v"], init["phase"], init["id"],
-                               acc=init.get("acc"))
+                               acc=init.get("acc"), x_build=init.get("x_build"))
         self.n_global = slabs.total(self.parts.n_owned)
         self.t = 0.0
         self.step = 0
         self.dt = 0.0
         self.dt_limit = ""
         self.support = 2.0 * case.derived.h
-        # Verlet list: neighbours within support + skin, rebuilt once the
-        # particles may have moved skin/2 (a global, rank-independent decision)
+        # Verlet list: neighbours within support + skin, rebuilt once some
+        # particle has moved skin/2 from where it was at the last build (the
+        # global max: the decision is the same on every rank)
         self.skin = case.derived.skin
         self.travel = math.inf
         self.nbr = None
@@ -90,6 +91,7 @@ class Simulation:
                                             self.support + self.skin, ids=p.id)
             if not forced:
                 self.travel = 0.0
+                p.x_build = p.x[:p.n_owned].copy()
             self.force_rebuild = False
             self.n_builds += 1
         nbr = self.nbr
@@ -112,16 +114,14 @@ class Simulation:
         p = self.parts
         t0 = time.perf_counter()
         n = p.n_owned
-        vmax = float(np.sqrt((p.v[:n] ** 2).sum(axis=1)).max()) if n else 0.0
-        kick(p.v, p.acc, 0.5 * dt)
-        vmax = max(vmax, float(np.sqrt((p.v[:n] ** 2).sum(axis=1)).max()) if n else 0.0)
-        # bound on any displacement since the last neighbour build (global max)
-        self.travel += float(self.slabs.max([vmax])[0]) * dt
+        kick(p.v[:n], p.acc[:n], 0.5 * dt)
         drift(p.x[:n], p.v[:n], dt)      # wrapped into the box at the next rebuild
+        # the largest displacement since the last neighbour build (global)
+        disp2 = float(((p.x[:n] - p.x_build) ** 2).sum(axis=1).max()) if n else 0.0
+        self.travel = math.sqrt(float(self.slabs.max([disp2])[0]))
         self.timers["update"] += time.perf_counter() - t0
         self.forces()
         t0 = time.perf_counter()
-        n = p.n_owned
         kick(p.v[:p.n_owned], p.acc[:p.n_owned], 0.5 * dt)
         self.timers["update"] += time.perf_counter() - t0
         self.t += dt

@@ -1,6 +1,6 @@
 """Migration: particles that left their slab move to their new owner with every field.
 
-One ``Alltoallv`` of packed float64 rows (x, v, acc, phase, id: ids are
+One ``Alltoallv`` of packed float64 rows (x, v, acc, x_build, phase, id: ids are
 exact in float64 up to 2^53), so slab faces that moved by a load balance
 are handled by the same code as the few particles that cross a face.
 """
@@ -11,19 +11,21 @@ from mpi4py import MPI
 def pack(parts, index):
     d = parts.dim
     n = len(index)
-    buf = np.empty((n, 3 * d + 2))
+    buf = np.empty((n, 4 * d + 2))
     buf[:, 0:d] = parts.x[index]
     buf[:, d:2 * d] = parts.v[index]
     buf[:, 2 * d:3 * d] = parts.acc[index]
-    buf[:, 3 * d] = parts.phase[index]
-    buf[:, 3 * d + 1] = parts.id[index]
+    buf[:, 3 * d:4 * d] = parts.x_build[index]
+    buf[:, 4 * d] = parts.phase[index]
+    buf[:, 4 * d + 1] = parts.id[index]
     return buf
 
 
 def unpack(buf, dim):
     d = dim
     return {"x": buf[:, 0:d].copy(), "v": buf[:, d:2 * d].copy(), "acc": buf[:, 2 * d:3 * d].copy(),
-            "phase": buf[:, 3 * d].astype(np.int8), "id": buf[:, 3 * d + 1].astype(np.int64)}
+            "x_build": buf[:, 3 * d:4 * d].copy(),
+            "phase": buf[:, 4 * d].astype(np.int8), "id": buf[:, 4 * d + 1].astype(np.int64)}
 
 
 def migrate(comm, parts, dest):
@@ -40,7 +42,7 @@ def migrate(comm, parts, dest):
     send_counts[rank] = 0
     recv_counts = np.empty(size, np.int64)
     comm.Alltoall(send_counts.astype(np.int64), recv_counts)
-    ncol = 3 * parts.dim + 2
+    ncol = 4 * parts.dim + 2
     sendbuf = pack(parts, leaving) if len(leaving) else np.empty((0, ncol))
     recvbuf = np.empty((int(recv_counts.sum()), ncol))
     sc = send_counts * ncol

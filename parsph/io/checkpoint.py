@@ -1,7 +1,7 @@
 """Checkpoints and restart on any number of ranks.
 
 ``RUN_DIR/checkpoints/ckpt_SSSSSSSSS.h5`` holds every particle's carried
-fields (x, v, acc, phase, id) and the loop state as attributes (t, step,
+fields (x, v, acc, x_build, phase, id) and the loop state as attributes (t, step,
 dt, dt_limit, travel, n_out, the resolved case). It is written collectively
 like a snapshot, to ``<name>.tmp`` first and renamed when complete, so a
 crash during a write never damages the last good checkpoint; only the last
@@ -19,7 +19,7 @@ import numpy as np
 
 from .snapshot import write_snapshot
 
-CARRIED = ("x", "v", "acc", "phase", "id")
+CARRIED = ("x", "v", "acc", "x_build", "phase", "id")
 _NAME = re.compile(r"^ckpt_(\d+)\.h5$")
 
 
