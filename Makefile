@@ -7,7 +7,7 @@ PY := .venv/bin/python
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := 1
-NP ?= 1
+NP ?= 2
 DEMO_DIR ?= runs/demo_rp2d_L64
 
 .PHONY: setup demo test test-slow bench clean
@@ -15,12 +15,13 @@ DEMO_DIR ?= runs/demo_rp2d_L64
 setup:
 	@bash scripts/setup.sh
 
+# the demo runs NP ranks (default 2), one Numba thread each
+MPIRUN := mpirun --oversubscribe -x NUMBA_NUM_THREADS=1
 demo: setup
-	$(PY) -m parsph cases/rp2d_L64.yaml --set output.dir=$(DEMO_DIR) --overwrite
+	$(MPIRUN) -n $(NP) $(PY) -m parsph cases/rp2d_L64.yaml --set output.dir=$(DEMO_DIR) --overwrite
 	$(PY) -m parsph post $(DEMO_DIR)
 	@echo "demo: figures in $(DEMO_DIR)/figures, numbers in $(DEMO_DIR)/summary.json"
 
-MPIRUN := mpirun --oversubscribe -x NUMBA_NUM_THREADS=1
 test: setup
 	$(PY) -m pytest -q tests/unit tests/validation -m "not slow"
 	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi

@@ -97,7 +97,7 @@ class Simulation:
         nbr = self.nbr
         t2 = time.perf_counter()
         self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
-                              reduce_sum=s.sum)
+                              reduce_sum=s.exact_sum)
         t3 = time.perf_counter()
         self.timers["halo"] = s.comm_seconds
         self.timers["neighbours"] += t2 - t1

@@ -138,6 +138,28 @@ class Slabs:
         self.comm.Allreduce(arr, out, op=op)
         return out
 
+    def exact_sum(self, values, bits=36):
+        """Column sums of ``values`` (n, k) over all ranks, independent of the decomposition.
+
+        Each value is rounded to a multiple of a power of two 2^-bits below the
+        column's global max |value| and the integers are summed: integer addition
+        is associative, so the result is the same on any rank count (to
+        2^-bits relative to the largest term; |terms| <= 2^36 keeps int64 exact
+        for up to 2^26 particles per rank).
+        """
+        values = np.atleast_2d(np.ascontiguousarray(values, np.float64))
+        k = values.shape[1]
+        local_max = np.abs(values).max(axis=0) if len(values) else np.zeros(k)
+        gmax = self.max(local_max)
+        expo = np.where(gmax > 0, np.ceil(np.log2(np.where(gmax > 0, gmax, 1.0))), 0.0)
+        scale = np.ldexp(1.0, (expo - bits).astype(int))
+        q = np.rint(values / scale).astype(np.int64).sum(axis=0)
+        if self.size > 1:
+            out = np.empty_like(q)
+            self.comm.Allreduce(q, out, op=MPI.SUM)
+            q = out
+        return q.astype(np.float64) * scale
+
     def total(self, n):
         return int(self.comm.allreduce(int(n), op=MPI.SUM))
 

@@ -88,7 +88,8 @@ class Pipeline:
         nbr : (offsets, indices) neighbour list of the owned particles
         box : (length, periodic) arrays for the minimum image
         refresh : callable(list of field names) updating ghost copies
-        reduce_sum : callable(array) -> global sum (for the CSF net force); local if None
+        reduce_sum : callable(values (n, k)) -> global column sums (the CSF net force);
+            a plain local sum if None
         """
         off, idx = nbr
         length, periodic = box
@@ -118,12 +119,19 @@ class Pipeline:
             self._remove_net_csf_force(parts, reduce_sum)
 
     def _remove_net_csf_force(self, parts, reduce_sum):
-        """Subtract the discrete CSF net force as a uniform acceleration (module doc)."""
+        """Subtract the discrete CSF net force as a uniform acceleration (module doc).
+
+        ``reduce_sum(values (n, k))`` returns global column sums; the decomposition
+        gives one independent of the rank count, so runs stay bit for bit equal.
+        """
         n = parts.n_owned
         m = self.mass[parts.phase[:n]]
         f = m[:, None] * parts.acc_st[:n]
-        local = np.concatenate([f.sum(axis=0), [np.sqrt((f * f).sum(axis=1)).sum(), m.sum()]])
-        tot = reduce_sum(local) if reduce_sum is not None else local
+        cols = np.empty((n, self.dim + 2))
+        cols[:, :self.dim] = f
+        cols[:, self.dim] = np.sqrt((f * f).sum(axis=1))
+        cols[:, self.dim + 1] = m
+        tot = reduce_sum(cols) if reduce_sum is not None else cols.sum(axis=0)
         f_net, f_abs, m_tot = tot[:self.dim], tot[self.dim], tot[self.dim + 1]
         self.csf_net_force = float(np.sqrt((f_net ** 2).sum()) / f_abs) if f_abs > 0 else 0.0
         if self.zero_net_force:

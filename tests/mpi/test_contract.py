@@ -41,18 +41,22 @@ def _gather_sorted(sim, comm):
 def _compare(raw, steps):
     comm = MPI.COMM_WORLD
     par = _gather_sorted(_advance(raw, comm, steps), comm)
+    result = None
     if comm.Get_rank() == 0:
         ser = _gather_sorted(_advance(raw, MPI.COMM_SELF, steps), MPI.COMM_SELF)
-        assert np.array_equal(par["id"], ser["id"])
-        assert np.array_equal(ser["id"], np.arange(len(ser["id"])))
         dx = np.abs(par["x"] - ser["x"]).max() / 1.0            # positions relative to L
         dv = np.abs(par["v"] - ser["v"]).max() / np.abs(ser["v"]).max()
         print(f"{comm.Get_size()} ranks vs 1 after {steps} steps: max |dx|/L {dx:.2e}, "
               f"max |dv|/|v|max {dv:.2e}")
-        assert dx < 1e-10 and dv < 1e-10          # the contract of the issue
-        # and in fact bit for bit: same neighbours, same order (by id), same positions
-        assert np.array_equal(par["x"], ser["x"]) and np.array_equal(par["v"], ser["v"])
-    comm.Barrier()
+        result = {"ids": np.array_equal(par["id"], ser["id"]) and
+                  np.array_equal(ser["id"], np.arange(len(ser["id"]))),
+                  "dx": dx, "dv": dv,
+                  "bitwise": np.array_equal(par["x"], ser["x"]) and np.array_equal(par["v"], ser["v"])}
+    result = comm.bcast(result, root=0)       # every rank asserts: no rank is left waiting
+    assert result["ids"]
+    assert result["dx"] < 1e-10 and result["dv"] < 1e-10      # the contract of the issue
+    # and in fact bit for bit: same neighbours, same order (by id), same positions
+    assert result["bitwise"]
 
 
 @pytest.mark.mpi(min_size=2)
@@ -79,17 +83,19 @@ def test_ids_intact_after_migration_and_rebalance():
     sim = Simulation(case, slabs)
     sim.forces()
     builds0 = sim.n_builds
-    for _ in range(60):
+    for _ in range(2000):              # until two more rebuilds have migrated particles
         dt, _ = sim.global_dt()
         sim.advance(dt)
-    assert sim.n_builds > builds0
+        if sim.n_builds >= builds0 + 2:
+            break
+    assert sim.n_builds >= builds0 + 2
     n = sim.parts.n_owned
-    assert np.all((sim.parts.x[:n, 0] >= slabs.x_lo - slabs.halo) & (sim.parts.x[:n, 0] < slabs.x_hi + slabs.halo))
-    ids = comm.gather(sim.parts.id[:n], root=0)
+    inside = np.all((sim.parts.x[:n, 0] >= slabs.x_lo - slabs.halo) &
+                    (sim.parts.x[:n, 0] < slabs.x_hi + slabs.halo))
+    assert comm.allreduce(bool(inside), op=MPI.LAND)
+    ids = np.sort(np.concatenate(comm.allgather(sim.parts.id[:n])))
     counts = comm.allgather(n)
-    if comm.Get_rank() == 0:
-        ids = np.sort(np.concatenate(ids))
-        assert np.array_equal(ids, np.arange(case.derived.n_particles))   # none lost, none twice
+    assert np.array_equal(ids, np.arange(case.derived.n_particles))     # none lost, none twice
     assert max(counts) / (sum(counts) / len(counts)) - 1 < 0.2          # balanced
 
 
@@ -112,4 +118,4 @@ def test_ghosts_equal_brute_force_selection():
         sel = ((xs >= lo - w) & (xs < lo)) | ((xs >= hi) & (xs < hi + w))
         expect |= {(int(i), round(float(x), 12)) for i, x in zip(allid[sel], xs[sel])}
     got = {(int(i), round(float(x), 12)) for i, x in zip(p.id[n:], p.x[n:, 0])}
-    assert got == expect
+    assert comm.allreduce(got == expect, op=MPI.LAND)

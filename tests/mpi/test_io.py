@@ -19,6 +19,18 @@ RAW = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 24, "h_
        "checkpoint": {"every_minutes": None}}
 
 
+def _on_root(comm, check):
+    """Run ``check`` on rank 0 and fail on every rank if it fails (no rank left waiting)."""
+    err = None
+    if comm.Get_rank() == 0:
+        try:
+            check()
+        except AssertionError as exc:
+            err = f"{exc!r}"
+    err = comm.bcast(err, root=0)
+    assert err is None, err
+
+
 def _shared_dir(comm):
     d = tempfile.mkdtemp(prefix="parsph_io_") if comm.Get_rank() == 0 else None
     return comm.bcast(d, root=0)
@@ -41,10 +53,14 @@ def _final(run_dir):
 def test_collective_snapshot_equals_serial_and_xdmf_names_existing_datasets():
     comm = MPI.COMM_WORLD
     base = _shared_dir(comm)
-    _run(comm, os.path.join(base, "par"), 10)
+    _run(comm, os.path.join(base, "par"), 50)
     if comm.Get_rank() == 0:
-        _run(MPI.COMM_SELF, os.path.join(base, "ser"), 10)
-        for fp, fs in zip(list_snapshots(os.path.join(base, "par")), list_snapshots(os.path.join(base, "ser"))):
+        _run(MPI.COMM_SELF, os.path.join(base, "ser"), 50)
+
+    def check():
+        snaps = list_snapshots(os.path.join(base, "par"))
+        assert len(snaps) == len(list_snapshots(os.path.join(base, "ser"))) > 1
+        for fp, fs in zip(snaps, list_snapshots(os.path.join(base, "ser"))):
             a, aa = read_snapshot(fp)
             b, ba = read_snapshot(fs)
             assert aa["n_ranks"] == comm.Get_size() and ba["n_ranks"] == 1
@@ -59,7 +75,8 @@ def test_collective_snapshot_equals_serial_and_xdmf_names_existing_datasets():
             fname, dset = it.split(":")
             with h5py.File(os.path.join(run_dir, fname)) as fh:
                 assert dset in fh
-    comm.Barrier()
+
+    _on_root(comm, check)
 
 
 @pytest.mark.mpi(min_size=2)
@@ -74,7 +91,8 @@ def test_restart_on_another_rank_count_matches_uninterrupted():
         _run(MPI.COMM_SELF, split, n)
     comm.Barrier()
     _run(comm, split, 2 * n, restart="latest")
-    if comm.Get_rank() == 0:
+
+    def check():
         a, sa = _final(os.path.join(base, "straight"))
         b, sb = _final(split)
         assert int(sa["step"]) == int(sb["step"]) == 2 * n
@@ -83,4 +101,5 @@ def test_restart_on_another_rank_count_matches_uninterrupted():
             rel = np.abs(a[k] - b[k]).max() / max(np.abs(a[k]).max(), 1e-300)
             assert rel < 1e-12, (k, rel)
             assert np.array_equal(a[k], b[k]), f"{k} not bit for bit ({rel:.1e})"
-    comm.Barrier()
+
+    _on_root(comm, check)
