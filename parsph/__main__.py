@@ -63,6 +63,7 @@ def _run(case, args):
     from .decomposition.slabs import DecompositionError, Slabs
     from .io.checkpoint import CheckpointError
     from .io.rundir import RunDirError
+    from .io.snapshot import ParallelIOError
     from .log import configure
     from .simulation import RunFailed, run
 
@@ -72,7 +73,7 @@ def _run(case, args):
     try:
         slabs = Slabs(comm, case)
         summary = run(case, slabs, case.output.dir, overwrite=args.overwrite, restart=args.restart)
-    except (DecompositionError, RunDirError, CheckpointError) as exc:
+    except (DecompositionError, RunDirError, CheckpointError, ParallelIOError) as exc:
         # raised identically on every rank: rank 0 speaks, all exit cleanly
         if rank == 0:
             print(f"parsph: error: {exc}", file=sys.stderr)

@@ -93,6 +93,8 @@ SCHEMA: dict[str, Any] = {
                       lambda v: set(v) <= set(OUTPUT_FIELDS) and len(v) > 0,
                       f"a non-empty list from {list(OUTPUT_FIELDS)}"),
         "snapshots": Key("bool", True),
+        "compression": Key("int", None, lambda v: 1 <= v <= 9, "a gzip level 1-9, or null",
+                           nullable=True),
     },
     "checkpoint": {
         "every_steps": Key("int", None, _pos, "a positive integer or null", nullable=True),
@@ -251,6 +253,7 @@ class Output:
     dir: str
     fields: tuple
     snapshots: bool
+    compression: int | None
 
 
 @dataclass(frozen=True)
@@ -381,7 +384,8 @@ def build_case(raw):
     return Case(scene=scene, dim=dim, resolution=Resolution(**tree["resolution"]),
                 flow=Flow(**flow_full), time=Time(**tm),
                 output=Output(dir=tree["output"]["dir"], fields=tuple(tree["output"]["fields"]),
-                              snapshots=tree["output"]["snapshots"]),
+                              snapshots=tree["output"]["snapshots"],
+                              compression=tree["output"]["compression"]),
                 checkpoint=Checkpoint(**tree["checkpoint"]),
                 params=params, derived=derived, raw=tree)
 

@@ -221,6 +221,7 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
     c, d, s = case, case.derived, slabs
     root = s.is_root()
     wall0 = time.perf_counter()
+    snapshot.require_parallel_hdf5(s.comm)
     sim, restart_path = _start(case, slabs, run_dir, overwrite, restart)
     if restart_path:
         log.info("restart from %s at step %d (t+ %.4f) on %d rank(s)", restart_path, sim.step,
@@ -257,7 +258,8 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
             if c.output.snapshots:
                 t1 = time.perf_counter()
                 path = snapshot.snapshot_path(run_dir, sim.n_out)
-                snapshot.write_snapshot(path, s.comm, sim.snapshot_fields(), sim.loop_state())
+                snapshot.write_snapshot(path, s.comm, sim.snapshot_fields(), sim.loop_state(),
+                                        compression=c.output.compression)
                 io_seconds += time.perf_counter() - t1
                 if root:
                     io_bytes += os.path.getsize(path)
@@ -308,8 +310,9 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                 rate = done * sim.n_global / (now - loop0)
                 steps_left = (t_end - sim.t) / max(sim.dt, 1e-300)
                 eta = steps_left * sim.n_global / max(rate, 1e-300)
-                log.info("step %d  t+ %.4f  dt %.3g (%s)  %.3g particle-steps/s  ETA %s",
-                         sim.step, sim.t / d.t_c, sim.dt, sim.dt_limit, rate, _hms(eta))
+                extra = f"  imbalance {100 * s.imbalance:.1f} %" if s.size > 1 else ""
+                log.info("step %d  t+ %.4f  dt %.3g (%s)  %.3g particle-steps/s  ETA %s%s",
+                         sim.step, sim.t / d.t_c, sim.dt, sim.dt_limit, rate, _hms(eta), extra)
         if sim.step >= max_steps and sim.t < t_end * (1 - 1e-12):
             log.info("stopped at time.max_steps = %d (t+ %.4f)", max_steps, sim.t / d.t_c)
             log_stats()

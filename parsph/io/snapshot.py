@@ -16,11 +16,41 @@ from mpi4py import MPI
 from .. import __version__
 
 
+H5PY_MPI_BUILD = ("CC=mpicc HDF5_MPI=ON HDF5_PKGCONFIG_NAME=hdf5-openmpi "
+                  "pip install --force-reinstall --no-binary=h5py --no-build-isolation h5py")
+
+
+class ParallelIOError(RuntimeError):
+    pass
+
+
+def require_parallel_hdf5(comm):
+    """Stop a multi-rank run at start-up when h5py cannot write collectively."""
+    if comm.Get_size() > 1 and not h5py.get_config().mpi:
+        raise ParallelIOError(
+            f"h5py {h5py.__version__} was built without MPI, so {comm.Get_size()} ranks cannot "
+            f"write one snapshot together; rebuild it against parallel HDF5: {H5PY_MPI_BUILD} "
+            "(or `make setup`), or run on one rank")
+
+
 def snapshot_path(run_dir, index):
     return os.path.join(run_dir, "snapshots", f"snap_{index:06d}.h5")
 
 
-def write_snapshot(path, comm, fields, attrs):
+def _write_rows(dset, offset, arr):
+    """This rank's rows; a rank with none still joins the collective write."""
+    if len(arr):
+        dset[offset:offset + len(arr)] = arr
+    else:
+        fspace = dset.id.get_space()
+        fspace.select_none()
+        shape = (1,) + arr.shape[1:]
+        mspace = h5py.h5s.create_simple(shape)
+        mspace.select_none()
+        dset.id.write(mspace, fspace, np.zeros(shape, arr.dtype), dxpl=dset._dxpl)
+
+
+def write_snapshot(path, comm, fields, attrs, compression=None):
     """Write ``fields`` (this rank's owned rows) into one file at ``path``.
 
     Parameters
@@ -29,12 +59,13 @@ def write_snapshot(path, comm, fields, attrs):
     comm : mpi4py communicator (all ranks call this)
     fields : dict name -> array (first axis: this rank's particles)
     attrs : dict of root attributes
+    compression : None or a gzip level 1-9 (chunked datasets; with several
+        ranks the writes are collective, as parallel HDF5 requires for filters)
     """
     n_local = len(next(iter(fields.values()))) if fields else 0
     size = comm.Get_size()
     if size > 1:
-        if not h5py.get_config().mpi:
-            raise RuntimeError("h5py was built without MPI; see README (cluster install)")
+        require_parallel_hdf5(comm)
         offset = comm.exscan(n_local) or 0
         total = comm.allreduce(n_local, op=MPI.SUM)
         fh = h5py.File(path + ".tmp", "w", driver="mpio", comm=comm)
@@ -45,8 +76,14 @@ def write_snapshot(path, comm, fields, attrs):
         grp = fh.create_group("particles")
         for name, arr in fields.items():
             arr = np.ascontiguousarray(arr)
-            dset = grp.create_dataset(name, shape=(total,) + arr.shape[1:], dtype=arr.dtype)
-            if n_local:
+            kw = {}
+            if compression is not None and total > 0:
+                kw = {"compression": "gzip", "compression_opts": int(compression), "chunks": True}
+            dset = grp.create_dataset(name, shape=(total,) + arr.shape[1:], dtype=arr.dtype, **kw)
+            if size > 1:
+                with dset.collective:
+                    _write_rows(dset, offset, arr)
+            elif n_local:
                 dset[offset:offset + n_local] = arr
         for k, v in attrs.items():
             fh.attrs[k] = v

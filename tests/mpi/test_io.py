@@ -36,8 +36,9 @@ def _shared_dir(comm):
     return comm.bcast(d, root=0)
 
 
-def _run(comm, run_dir, max_steps, restart=None):
-    raw = {**RAW, "time": {**RAW["time"], "max_steps": max_steps}, "output": {"dir": run_dir}}
+def _run(comm, run_dir, max_steps, restart=None, compression=None):
+    raw = {**RAW, "time": {**RAW["time"], "max_steps": max_steps},
+           "output": {"dir": run_dir, "compression": compression}}
     case = build_case(raw)
     return run(case, Slabs(comm, case), run_dir, overwrite=restart is None, restart=restart)
 
@@ -53,7 +54,7 @@ def _final(run_dir):
 def test_collective_snapshot_equals_serial_and_xdmf_names_existing_datasets():
     comm = MPI.COMM_WORLD
     base = _shared_dir(comm)
-    _run(comm, os.path.join(base, "par"), 50)
+    _run(comm, os.path.join(base, "par"), 50, compression=4)     # gzip, collective writes
     if comm.Get_rank() == 0:
         _run(MPI.COMM_SELF, os.path.join(base, "ser"), 50)
 
@@ -64,6 +65,8 @@ def test_collective_snapshot_equals_serial_and_xdmf_names_existing_datasets():
             a, aa = read_snapshot(fp)
             b, ba = read_snapshot(fs)
             assert aa["n_ranks"] == comm.Get_size() and ba["n_ranks"] == 1
+            with h5py.File(fp) as fh:
+                assert fh["particles/x"].compression == "gzip"
             oa, ob = np.argsort(a["id"]), np.argsort(b["id"])
             for k in b:
                 assert np.array_equal(a[k][oa], b[k][ob]), k
