@@ -241,6 +241,8 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                "version": __version__}
     io_bytes, io_seconds = 0, 0.0
     loop0 = None
+    steps0 = sim.step
+    failure = None
     try:
         t0 = time.perf_counter()
         if restart_path is None:
@@ -318,27 +320,42 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
             log_stats()
         if ck.at_end:
             save_checkpoint()
-    except Exception as exc:   # noqa: BLE001 - reported in summary, re-raised
+    except RunFailed as exc:
+        # decided on globally reduced stats: every rank is here, collectives are safe
         status = f"failed: {exc}"
         log.error("run failed: %s", exc)
-        raise
-    finally:
+        failure = exc
+    except Exception:
+        # possibly this rank alone: no collective from here (the other ranks are
+        # elsewhere); the CLI prints the message and aborts the whole job
         stats.close()
-        wall = time.perf_counter() - wall0
-        steps = sim.step
-        loop_wall = max(time.perf_counter() - (loop0 or wall0), 1e-12)
-        summary.update({
-            "steps": steps, "t_end_plus": sim.t / d.t_c, "wall_seconds": wall,
-            "particle_steps_per_second": (steps - (steps0 if loop0 else 0)) * sim.n_global / loop_wall
-            if steps else 0.0,
-            "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
-            "neighbour_builds": sim.n_builds,
-            "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
-            "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,
-            "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status})
-        if restart_path:
-            summary["restarted_from"] = restart_path
-        rundir.write_summary(run_dir, summary, root)
+        raise
+    stats.close()
+    summary = _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+                      io_bytes, io_seconds, restart_path)
+    if failure is not None:
+        raise failure
+    return summary
+
+
+def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_bytes,
+            io_seconds, restart_path):
+    """Global run facts into summary.json (collective: every rank calls it)."""
+    d = case.derived
+    wall = time.perf_counter() - wall0
+    loop_wall = max(time.perf_counter() - (loop0 or wall0), 1e-12)
+    timed = sim.step - steps0 if loop0 else 0
+    summary.update({
+        "steps": sim.step, "t_end_plus": sim.t / d.t_c, "wall_seconds": wall,
+        "particle_steps_per_second": timed * sim.n_global / loop_wall,
+        "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
+        "neighbour_builds": sim.n_builds,
+        "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
+        "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,
+        "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status})
+    if restart_path:
+        summary["restarted_from"] = restart_path
+    rundir.write_summary(run_dir, summary, s.is_root())
     if io_bytes:
         log.info("snapshots: %.3g MB written at %.3g MB/s", io_bytes / 1e6,
                  io_bytes / 1e6 / max(io_seconds, 1e-9))

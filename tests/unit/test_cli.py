@@ -65,3 +65,22 @@ drop: {{radius: 0.3}}
     assert "at most 3 ranks" in r.stderr
     assert r.stderr.count("at most 3 ranks") == 1          # printed once, by rank 0
     assert not (tmp_path / "run").exists()
+
+
+def test_blown_up_run_fails_cleanly_with_status(tmp_path):
+    """A stiff case with far too low a sound speed trips the blow-up guard."""
+    case = _case(tmp_path, f"""
+scene: drop
+dim: 2
+resolution: {{L_over_h: 16, h_over_dr: 2.0}}
+flow: {{sound_speed_l: 0.05}}
+time: {{end: 5.0, output_every: 1.0, stats_every: 1}}
+output: {{dir: {tmp_path}/run}}
+drop: {{radius: 0.25, mode: 2, amplitude: 0.3}}
+""")
+    r = subprocess.run([sys.executable, "-m", "parsph", case], capture_output=True, text=True,
+                       env={**os.environ, "NUMBA_NUM_THREADS": "1"}, timeout=300)
+    assert r.returncode == 1, r.stderr[-2000:]
+    assert "run failed" in r.stderr and "Traceback" not in r.stderr
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["status"].startswith("failed:")
