@@ -70,6 +70,3 @@ class Particles:
             setattr(self, name, np.ascontiguousarray(np.concatenate([own, carried[name]])))
         self.n_owned = len(self.x)
         self._alloc_stage(self.n_owned)
-
-    def carried(self, index):
-        return {name: getattr(self, name)[:self.n_owned][index] for name in CARRIED}

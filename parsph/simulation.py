@@ -1,8 +1,9 @@
 """One run: case -> scene -> decomposition -> {step loop} -> run directory.
 
-Data flow of DESIGN.md. The loop per step: kick, drift, wrap, migrate, ghost
-exchange, neighbour list, stages 1-5 (ghost fields refreshed between them),
-kick, global dt; stats and snapshots at their times.
+Data flow of DESIGN.md. The loop per step: kick, drift, then either a
+neighbour-list rebuild (wrap, migrate, new ghosts, new list) or a refresh of
+the ghosts' x and v, stages 1-5 (ghost fields refreshed between them), kick,
+global dt; stats, snapshots and checkpoints at their times.
 """
 import logging
 import math

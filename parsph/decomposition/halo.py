@@ -88,7 +88,7 @@ def exchange(comm, parts, plan, left, right):
                       "phase": buf[:, 2 * d].astype(np.int8), "id": buf[:, 2 * d + 1].astype(np.int64)})
 
 
-def refresh(comm, parts, plan, names, left, right, L):
+def refresh(comm, parts, plan, names, left, right):
     """Copy the owners' current values of ``names`` into the ghost slots."""
     if plan is None or not names:
         return

@@ -33,7 +33,6 @@ def migrate(comm, parts, dest):
     size, rank = comm.Get_size(), comm.Get_rank()
     if size == 1:
         return 0
-    n = parts.n_owned
     order = np.argsort(dest, kind="stable")
     counts = np.bincount(dest, minlength=size)
     leaving = order[dest[order] != rank]
@@ -52,7 +51,6 @@ def migrate(comm, parts, dest):
     parts.keep(staying)
     if len(recvbuf):
         parts.append_owned(unpack(recvbuf, parts.dim))
-    del n
     return len(leaving)
 
 

@@ -117,7 +117,7 @@ class Slabs:
     def refresh(self, parts, names):
         """Update the named fields of the ghosts from their owners."""
         t0 = time.perf_counter()
-        halo.refresh(self.comm, parts, self.plan, names, self.left, self.right, self.L)
+        halo.refresh(self.comm, parts, self.plan, names, self.left, self.right)
         self.comm_seconds += time.perf_counter() - t0
 
     # -- global reductions -------------------------------------------------------------
@@ -162,9 +162,6 @@ class Slabs:
 
     def total(self, n):
         return int(self.comm.allreduce(int(n), op=MPI.SUM))
-
-    def gather_counts(self, n):
-        return self.comm.allgather(int(n))
 
     def is_root(self):
         return self.rank == 0

@@ -32,15 +32,12 @@ def test_grid_colour_puts_the_circle_interface_within_half_dr():
     case = build_case({"scene": "drop", "dim": 2, "resolution": {"L_over_h": 64},
                        "drop": {"radius": 0.2}})
     c, d = _colour(case)
-    n = c.shape[0]
-    ax = grid.grid_axes(n, d.dr)
     for ang in np.linspace(0, np.pi / 2, 7):
         r = np.linspace(0.1, 0.3, 401)
         from scipy.ndimage import map_coordinates
         xs, ys = 0.5 + r * np.cos(ang), 0.5 + r * np.sin(ang)
         prof = map_coordinates(c, [xs / d.dr - 0.5, ys / d.dr - 0.5], order=1)
         assert abs(_crossing(prof, r) - 0.2) < d.dr / 2
-    del ax
 
 
 def _column(n, L, radius_of_x, delta):
@@ -70,11 +67,10 @@ def test_breakup_detector_finds_a_known_pinch_time():
 
 
 def test_ligament_criterion_3d_finds_005_r0():
-    r0, tb = 0.1, 2.0
+    r0 = 0.1
     times = np.linspace(0, 3, 31)
     radius = np.maximum(r0 * (1 - times / 2.2), 0.0)     # reaches 0.05 r0 at 2.2 * 0.95
     assert breakup.first_crossing(times, radius, 0.05 * r0) == pytest.approx(2.2 * 0.95, abs=1e-9)
-    del tb
 
 
 def test_droplets_straddling_the_periodic_boundary():
