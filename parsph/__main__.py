@@ -2,7 +2,8 @@
 
 Sub-commands: ``run`` (the default), ``plan`` (validate and print the
 resolved case and its size, without running), ``post RUN_DIR`` (figures and
-column diagnostics of a finished run). Bad input exits with status 2 and one
+column diagnostics of a finished run), ``study STUDY.yaml`` (a resumable
+resolution study and its error-against-run-time report, :mod:`parsph.study`). Bad input exits with status 2 and one
 message; the CLI is the one place that picks ``COMM_WORLD``.
 """
 import argparse
@@ -12,7 +13,7 @@ import sys
 
 from .case import CaseError, load_case
 
-COMMANDS = ("run", "plan", "post")
+COMMANDS = ("run", "plan", "post", "study")
 log = logging.getLogger("parsph")
 
 
@@ -33,6 +34,10 @@ def _parser():
             p.add_argument("-v", "--verbose", action="store_true")
     p = sub.add_parser("post", help="figures and diagnostics of a finished run")
     p.add_argument("run_dir")
+    p = sub.add_parser("study", help="run (or continue) a resolution study and write its report")
+    p.add_argument("study", help="study YAML file")
+    p.add_argument("--report-only", action="store_true",
+                   help="write the report from the runs already there, run nothing")
     return ap
 
 
@@ -46,6 +51,8 @@ def main(argv=None):
         return 2
     if args.command == "post":
         return _post(args)
+    if args.command == "study":
+        return _study(args)
     try:
         case = load_case(args.case, args.set)
     except CaseError as exc:
@@ -101,6 +108,27 @@ def _post(args):
         return 2
     post_run(args.run_dir)
     return 0
+
+
+def _study(args):
+    from .log import configure
+    from .study import StudyError, load_study, run_study
+    from .post.study_report import write_report
+
+    configure(0, False)
+    try:
+        study = load_study(args.study)
+    except StudyError as exc:
+        print(f"parsph: error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        report = write_report(study) if args.report_only else run_study(study)
+    except (RuntimeError, FileNotFoundError) as exc:
+        print(f"parsph: study stopped: {exc}", file=sys.stderr)
+        return 1
+    log.info("study report: %s", os.path.join(study["dir"], "study.md"))
+    print(open(os.path.join(study["dir"], "study.md")).read(), end="")
+    return 0 if report else 1
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ dt is the global minimum over ranks (the caller reduces it).
 import math
 
 import numpy as np
+from numba import njit
 
 LIMITS = ("acoustic", "viscous", "capillary", "force")
 
@@ -49,8 +50,8 @@ class TimeStep:
 
     def local_limits(self, v, acc):
         """The four limits from this rank's owned particles (array of 4)."""
-        vmax = float(np.sqrt((v * v).sum(axis=1)).max()) if len(v) else 0.0
-        amax = float(np.sqrt((acc * acc).sum(axis=1)).max()) if len(acc) else 0.0
+        vmax = max_norm(v)
+        amax = max_norm(acc)
         acoustic = self.cfl * self.h / (self.s_max + vmax)
         force = self.force_number * math.sqrt(self.h / amax) if amax > 0 else math.inf
         return np.array([acoustic, self.dt_viscous, self.dt_capillary, force])
@@ -60,6 +61,33 @@ def choose(limits):
     """(dt, name of the binding limit) from the globally reduced limits."""
     k = int(np.argmin(limits))
     return float(limits[k]), LIMITS[k]
+
+
+@njit(cache=True)
+def max_norm(u):
+    """max_a |u_a| of an (n, dim) array (0 if empty), without temporaries."""
+    m = 0.0
+    for a in range(u.shape[0]):
+        s = 0.0
+        for d in range(u.shape[1]):
+            s += u[a, d] * u[a, d]
+        if s > m:
+            m = s
+    return math.sqrt(m)
+
+
+@njit(cache=True)
+def max_displacement(x, x0):
+    """max_a |x_a - x0_a|: the Verlet-list travel since the last build."""
+    m = 0.0
+    for a in range(x.shape[0]):
+        s = 0.0
+        for d in range(x.shape[1]):
+            dd = x[a, d] - x0[a, d]
+            s += dd * dd
+        if s > m:
+            m = s
+    return math.sqrt(m)
 
 
 def kick(v, acc, half_dt):

@@ -14,7 +14,7 @@ import numpy as np
 import yaml
 
 from . import __version__
-from .integrator import TimeStep, choose, drift, kick
+from .integrator import TimeStep, choose, drift, kick, max_displacement
 from .case import build_case
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
@@ -118,8 +118,7 @@ class Simulation:
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
         drift(p.x[:n], p.v[:n], dt)      # wrapped into the box at the next rebuild
         # the largest displacement since the last neighbour build (global)
-        disp2 = float(((p.x[:n] - p.x_build) ** 2).sum(axis=1).max()) if n else 0.0
-        self.travel = math.sqrt(float(self.slabs.max([disp2])[0]))
+        self.travel = float(self.slabs.max([max_displacement(p.x[:n], p.x_build)])[0])
         self.timers["update"] += time.perf_counter() - t0
         self.forces()
         t0 = time.perf_counter()
@@ -232,7 +231,8 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
     log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g); stages: %s",
              d.sound_speed_l, d.sound_speed_g, d.B, sim.pipeline.describe())
     stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), root,
-                               append=restart_path is not None)
+                               resume_step=sim.step if restart_path else None)
+    wall0 -= stats.wall_offset
     t_end = c.time.end * d.t_c
     out_dt = c.time.output_every * d.t_c
     max_steps = c.time.max_steps or 10 ** 12

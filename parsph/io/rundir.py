@@ -34,17 +34,36 @@ def prepare(run_dir, case_yaml, overwrite, is_root, comm):
 
 
 class StatsWriter:
-    """stats.csv: one row per logged step (rank 0 only)."""
+    """stats.csv: one row per logged step (rank 0 only).
 
-    def __init__(self, path, columns, active, append=False):
+    ``resume_step`` continues an existing file after a restart: rows logged after that
+    step (by the interrupted run, past its last checkpoint) are dropped so the file
+    holds each step once; ``wall_offset`` is the wall time of the last kept row.
+    """
+
+    def __init__(self, path, columns, active, resume_step=None):
         self.active = active
         self.columns = list(columns)
+        self.wall_offset = 0.0
         if active:
-            resume = append and os.path.exists(path)
-            self._fh = open(path, "a" if resume else "w", newline="")
+            kept = []
+            if resume_step is not None and os.path.exists(path):
+                with open(path, newline="") as fh:
+                    rows = list(csv.reader(fh))
+                if rows and rows[0] == self.columns:
+                    i_step = self.columns.index("step")
+                    i_wall = self.columns.index("wall_seconds") \
+                        if "wall_seconds" in self.columns else None
+                    for r in rows[1:]:
+                        if len(r) == len(self.columns) and int(r[i_step]) <= resume_step:
+                            kept.append(r)
+                    if kept and i_wall is not None and kept[-1][i_wall]:
+                        self.wall_offset = float(kept[-1][i_wall])
+            self._fh = open(path, "w", newline="")
             self._w = csv.writer(self._fh)
-            if not resume:
-                self._w.writerow(self.columns)
+            self._w.writerow(self.columns)
+            self._w.writerows(kept)
+            self._fh.flush()
 
     def row(self, values):
         if self.active:

@@ -9,8 +9,8 @@ non-periodic axis (a slab holding its ghosts) the cells simply end.
 Particles are binned with a counting sort, so the cell list is two arrays:
 ``cell_start`` (ncell_total + 1) and ``cell_particles`` (particle indices
 grouped by cell). Neighbour lists are built for the owned particles
-``[0:n_owned]`` against all particles (ghosts included), in two passes
-(count, then fill) so that threads never write the same place.
+``[0:n_owned]`` against all particles (ghosts included), in two passes over
+the cells (count, then fill) so that threads never write the same place.
 """
 import numpy as np
 from numba import njit, prange
@@ -118,57 +118,73 @@ def _stride(shape, d):
     return s
 
 
-@njit(parallel=True, cache=True)
-def _count_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length, r2max, counts):
-    dim = x.shape[1]
-    nnc = 3 ** dim
-    for a in prange(n_owned):
-        cells = np.empty(nnc, np.int64)
-        _neighbour_cells(cell_of[a], shape, periodic, cells)
-        cnt = 0
-        for k in range(nnc):
-            c = cells[k]
-            if c < 0:
-                continue
-            for s in range(start[c], start[c + 1]):
-                b = order[s]
-                r2 = 0.0
-                for d in range(dim):
-                    dx = min_image(x[a, d] - x[b, d], length[d], periodic[d])
-                    r2 += dx * dx
-                if r2 < r2max:
-                    cnt += 1
-        counts[a] = cnt
+@njit(cache=True)
+def _sort_by_key(nbr, lo, hi, key, kbuf):
+    """Insertion sort of nbr[lo:hi] by key[nbr]: the lists are short (tens to a
+    few hundred) and come in runs already sorted, so this beats a general sort
+    and allocates nothing."""
+    m = hi - lo
+    for i in range(m):
+        kbuf[i] = key[nbr[lo + i]]
+    for i in range(1, m):
+        kv = kbuf[i]
+        bv = nbr[lo + i]
+        j = i - 1
+        while j >= 0 and kbuf[j] > kv:
+            kbuf[j + 1] = kbuf[j]
+            nbr[lo + j + 1] = nbr[lo + j]
+            j -= 1
+        kbuf[j + 1] = kv
+        nbr[lo + j + 1] = bv
 
 
 @njit(parallel=True, cache=True)
-def _fill_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length, r2max,
-                     offsets, nbr, key):
+def _cell_pass(x, n_owned, start, order, shape, periodic, length, r2max, fill,
+               counts, offsets, nbr, key):
+    """One pass over the cells (threads take cells): for each owned particle of a
+    cell, its candidates in the 3^dim cells around it. ``fill`` False counts them
+    into ``counts``; True writes them at ``offsets`` and sorts them by ``key``.
+    Working per cell finds the neighbour cells once per cell, not per particle."""
     dim = x.shape[1]
     nnc = 3 ** dim
-    for a in prange(n_owned):
+    ncell = start.shape[0] - 1
+    for c in prange(ncell):
+        if start[c] == start[c + 1]:
+            continue
         cells = np.empty(nnc, np.int64)
-        _neighbour_cells(cell_of[a], shape, periodic, cells)
-        pos = offsets[a]
+        _neighbour_cells(c, shape, periodic, cells)
+        cap = 0
         for k in range(nnc):
-            c = cells[k]
-            if c < 0:
+            if cells[k] >= 0:
+                cap += start[cells[k] + 1] - start[cells[k]]
+        kbuf = np.empty(cap if fill else 0, np.int64)
+        for s in range(start[c], start[c + 1]):
+            a = order[s]
+            if a >= n_owned:
                 continue
-            for s in range(start[c], start[c + 1]):
-                b = order[s]
-                r2 = 0.0
-                for d in range(dim):
-                    dx = min_image(x[a, d] - x[b, d], length[d], periodic[d])
-                    r2 += dx * dx
-                if r2 < r2max:
-                    nbr[pos] = b
-                    pos += 1
-        # a fixed order (by global id) makes every sum independent of the
-        # cell layout, the thread count and the rank count: serial and
-        # parallel runs then agree bit for bit.
-        seg = nbr[offsets[a]:pos]
-        perm = np.argsort(key[seg], kind="mergesort")
-        nbr[offsets[a]:pos] = seg[perm]
+            pos = offsets[a] if fill else 0
+            cnt = 0
+            for k in range(nnc):
+                cc = cells[k]
+                if cc < 0:
+                    continue
+                for t in range(start[cc], start[cc + 1]):
+                    b = order[t]
+                    r2 = 0.0
+                    for d in range(dim):
+                        dx = min_image(x[a, d] - x[b, d], length[d], periodic[d])
+                        r2 += dx * dx
+                    if r2 < r2max:
+                        if fill:
+                            nbr[pos + cnt] = b
+                        cnt += 1
+            if fill:
+                # a fixed order (by global id) makes every sum independent of the
+                # cell layout, the thread count and the rank count: serial and
+                # parallel runs then agree bit for bit.
+                _sort_by_key(nbr, pos, pos + cnt, key, kbuf)
+            else:
+                counts[a] = cnt
 
 
 def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
@@ -181,22 +197,27 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     Returns
     -------
     offsets : int64 (n_owned + 1,)
-    nbr : int64 (offsets[-1],)  neighbour indices into ``x`` (ghosts included)
+    nbr : int32 (offsets[-1],)  neighbour indices into ``x`` (ghosts included);
+        int32 halves the index stream every pair loop reads
     """
+    if len(x) >= 2 ** 31:
+        raise ValueError("more than 2^31 particles on one rank; use more ranks")
     length = np.asarray(length, float)
     periodic = np.asarray(periodic, np.bool_)
     shape = grid_shape(length, support, periodic)
     edge = length / shape
-    cell_of, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
-    counts = np.empty(n_owned, np.int64)
+    _, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
+    counts = np.zeros(n_owned, np.int64)
     r2max = support * support
-    _count_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length, r2max, counts)
     offsets = np.zeros(n_owned + 1, np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    nbr = np.empty(offsets[-1], np.int64)
     key = np.arange(len(x), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
-    _fill_neighbours(x, n_owned, cell_of, start, order, shape, periodic, length, r2max,
-                     offsets, nbr, key)
+    dummy = np.empty(0, np.int32)
+    _cell_pass(x, n_owned, start, order, shape, periodic, length, r2max, False,
+               counts, offsets, dummy, key)
+    np.cumsum(counts, out=offsets[1:])
+    nbr = np.empty(offsets[-1], np.int32)
+    _cell_pass(x, n_owned, start, order, shape, periodic, length, r2max, True,
+               counts, offsets, nbr, key)
     return offsets, nbr
 
 

@@ -21,7 +21,7 @@ from ..physics.pressure import pressure_pair
 from ..physics.surface_tension import csf_acceleration
 from ..physics.viscosity import viscous_pair
 from .cells import min_image
-from .wendland import f_of_r2, w_of_r2
+from .wendland import f_of_r2, w_of_r2, wf_of_r2
 
 
 @njit(inline="always", cache=True)
@@ -35,43 +35,72 @@ def _separation(x, a, b, length, periodic, dim3):
     return dx, dy, dz, dx * dx + dy * dy + dz * dz
 
 
+# No fastmath: sums run in list order. A restart rebuilds the Verlet list at
+# once, so its candidates between 2h and 2h + skin differ from the
+# uninterrupted run's; in list order they add exact zeros, while a vectorised
+# ('reassoc') sum would split differently and lose bitwise restarts.
+
+
 @lru_cache(maxsize=None)
 def make_density(dim):
-    """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12."""
+    """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12.
+
+    Also the per-particle factors of the momentum terms, it2 = 1/theta^2 and
+    pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loop of stage 5 reads
+    them instead of dividing per pair, and the number of liquid particles in
+    the list, ``n_liquid`` (stage 2 skips particles with none).
+    """
     dim3 = dim == 3
+
+    @njit(inline="always", cache=True)
+    def _theta(x, phase, a, k0, k1, nbr, length, periodic, inv_h, c_norm):
+        s = 0.0
+        nl = 0
+        for k in range(k0, k1):
+            b = nbr[k]
+            _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
+            s += number_density_pair(wf_of_r2(r2, inv_h, c_norm)[0])
+            nl += phase[b]
+        return s, nl
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
-                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p):
+                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt, n_liquid):
         for a in prange(n_owned):
-            s = 0.0
-            for k in range(offsets[a], offsets[a + 1]):
-                _, _, _, r2 = _separation(x, a, nbr[k], length, periodic, dim3)
-                s += number_density_pair(w_of_r2(r2, inv_h, c_norm))
+            s, nl = _theta(x, phase, a, offsets[a], offsets[a + 1], nbr, length, periodic,
+                           inv_h, c_norm)
             ph = phase[a]
             theta[a] = s
+            n_liquid[a] = nl
             rho[a] = mass[ph] * s
             p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
+            it2[a] = 1.0 / (s * s)
+            pt[a] = p[a] * it2[a]
 
     return density_eos
 
 
 @lru_cache(maxsize=None)
 def make_colour(dim):
-    """Stage 2: smoothed colour, eq. 2.17 (c = phase: 1 liquid, 0 gas)."""
+    """Stage 2: smoothed colour, eq. 2.17 (c = phase: 1 liquid, 0 gas).
+
+    A particle with no liquid particle in its list has c~ = 0 exactly and is
+    skipped: most of the gas, far from the interface.
+    """
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
-    def smoothed_colour(x, phase, theta, n_owned, offsets, nbr, length, periodic,
+    def smoothed_colour(x, phase, theta, n_liquid, n_owned, offsets, nbr, length, periodic,
                         inv_h, c_norm, color):
         for a in prange(n_owned):
             s = 0.0
-            for k in range(offsets[a], offsets[a + 1]):
-                b = nbr[k]
-                if phase[b] == 0:
-                    continue
-                _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
-                s += w_of_r2(r2, inv_h, c_norm) / theta[b]
+            if n_liquid[a] > 0:
+                for k in range(offsets[a], offsets[a + 1]):
+                    b = nbr[k]
+                    if phase[b] == 0:
+                        continue
+                    _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
+                    s += w_of_r2(r2, inv_h, c_norm) / theta[b]
             color[a] = s
 
     return smoothed_colour
@@ -116,39 +145,26 @@ def make_normals(dim):
     return interface_normals
 
 
-@lru_cache(maxsize=None)
-def make_curvature(dim):
-    """Stage 4: kappa = -div n^ (eq. 2.18), masked and corrected (Morris 2000)."""
-    dim3 = dim == 3
-
-    @njit(parallel=True, cache=True)
-    def curvature(x, nhat, mask, theta, n_owned, offsets, nbr, length, periodic,
-                  inv_h, c_norm, kappa):
-        for a in prange(n_owned):
-            if not mask[a]:
-                kappa[a] = 0.0
-                continue
-            div = 0.0
-            wsum = 0.0
-            for k in range(offsets[a], offsets[a + 1]):
-                b = nbr[k]
-                if not mask[b]:
-                    continue
-                dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                vb = 1.0 / theta[b]
-                dot = (nhat[b, 0] - nhat[a, 0]) * dx + (nhat[b, 1] - nhat[a, 1]) * dy
-                if dim3:
-                    dot += (nhat[b, 2] - nhat[a, 2]) * dz
-                div += dot * f_of_r2(r2, inv_h, c_norm) * vb
-                wsum += w_of_r2(r2, inv_h, c_norm) * vb
-            kappa[a] = -div / wsum
-
-    return curvature
+@njit(inline="always", cache=True)
+def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, theta, dim3):
+    """One neighbour's terms of eq. 2.18: ((n^_b - n^_a) . r_ab F / theta_b, W / theta_b)."""
+    vb = 1.0 / theta[b]
+    dot = (nhat[b, 0] - nhat[a, 0]) * dx + (nhat[b, 1] - nhat[a, 1]) * dy
+    if dim3:
+        dot += (nhat[b, 2] - nhat[a, 2]) * dz
+    return dot * f * vb, w * vb
 
 
 @lru_cache(maxsize=None)
 def make_accelerations(dim, viscous, surface_tension, interface):
-    """Stage 5: du/dt from eqs. 2.9 (+2.10) (+2.19) (+2.20).
+    """Stages 4 and 5 fused: kappa (eq. 2.18) and du/dt from eqs. 2.9 (+2.10) (+2.19) (+2.20).
+
+    The curvature of a needs n^ and the mask of its neighbours (stage 3), the
+    momentum terms need p, theta and v of the neighbours; the CSF force of a
+    needs only its own kappa. So one pass over the neighbours does both.
+
+    kappa_a = -sum_b N_b (n^_b - n^_a) . grad_a W_ab / theta_b / sum_b N_b W_ab / theta_b
+    for masked a (Morris 2000 correction for missing neighbours), else 0.
 
     Parameters
     ----------
@@ -156,7 +172,7 @@ def make_accelerations(dim, viscous, surface_tension, interface):
     viscous : bool
         Include eq. 2.10.
     surface_tension : bool
-        Include the CSF force, eq. 2.19 (per particle, after the pair sum).
+        Curvature and the CSF force, eq. 2.19 (per particle, after the pair sum).
     interface : bool
         Include eq. 2.20.
     """
@@ -166,24 +182,26 @@ def make_accelerations(dim, viscous, surface_tension, interface):
     use_iface = bool(interface)
 
     @njit(parallel=True, cache=True)
-    def accelerations(x, v, theta, p, rho, phase, color, normal, kappa, mask,
+    def accelerations(x, v, theta, it2, pt, rho, phase, normal, nhat, mask,
                       n_owned, offsets, nbr, length, periodic, inv_h, c_norm, eta2,
-                      mass, mu, sigma, epsilon, acc, acc_st):
+                      mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
         for a in prange(n_owned):
             ax = 0.0
             ay = 0.0
             az = 0.0
-            ita2 = 1.0 / (theta[a] * theta[a])
-            pa = p[a]
+            div = 0.0
+            wsum = 0.0
+            ita2 = it2[a]
+            pta = pt[a]
             pha = phase[a]
+            curv = use_st and mask[a]
             for k in range(offsets[a], offsets[a + 1]):
                 b = nbr[k]
                 dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                fab = f_of_r2(r2, inv_h, c_norm)
-                if fab == 0.0:
-                    continue
-                itb2 = 1.0 / (theta[b] * theta[b])
-                coef = pressure_pair(pa, p[b], ita2, itb2, fab)
+                # no skip beyond the support: W = F = 0 there adds exact zeros
+                wab, fab = wf_of_r2(r2, inv_h, c_norm)
+                itb2 = it2[b]
+                coef = pressure_pair(pta, pt[b], fab)
                 if use_iface:
                     if phase[b] != pha:
                         coef += interface_pair(epsilon, ita2, itb2, fab)
@@ -191,24 +209,31 @@ def make_accelerations(dim, viscous, surface_tension, interface):
                 ay += coef * dy
                 az += coef * dz
                 if use_visc:
-                    cv = viscous_pair(mu[pha], mu[phase[b]], ita2, itb2, fab, r2, eta2)
+                    cv = viscous_pair(mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2)
                     ax += cv * (v[a, 0] - v[b, 0])
                     ay += cv * (v[a, 1] - v[b, 1])
                     if dim3:
                         az += cv * (v[a, 2] - v[b, 2])
+                if curv:
+                    if mask[b]:
+                        dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, theta, dim3)
+                        div += dd
+                        wsum += ww
             inv_m = 1.0 / mass[pha]
             acc[a, 0] = ax * inv_m
             acc[a, 1] = ay * inv_m
             if dim3:
                 acc[a, 2] = az * inv_m
             if use_st:
-                if mask[a]:
+                if curv:
+                    kappa[a] = -div / wsum
                     s = csf_acceleration(sigma, kappa[a], rho[a])
                     acc_st[a, 0] = s * normal[a, 0]
                     acc_st[a, 1] = s * normal[a, 1]
                     if dim3:
                         acc_st[a, 2] = s * normal[a, 2]
                 else:
+                    kappa[a] = 0.0
                     acc_st[a, 0] = 0.0
                     acc_st[a, 1] = 0.0
                     if dim3:

@@ -45,6 +45,21 @@ def f_of_r2(r2, inv_h, c_norm):
     return -5.0 * c_norm * t * t * t * inv_h * inv_h
 
 
+@njit(inline="always", cache=True)
+def wf_of_r2(r2, inv_h, c_norm):
+    """(W, F) at squared distance r2 from one square root.
+
+    Branch-free: beyond the support t = max(1 - q/2, 0) = 0 gives W = F = 0, so
+    pair loops need no test (a mispredicted branch costs more than the
+    arithmetic); inside it is the arithmetic of :func:`w_of_r2` and
+    :func:`f_of_r2`, so results agree with them bit for bit.
+    """
+    q = math.sqrt(r2) * inv_h
+    t = max(1.0 - 0.5 * q, 0.0)
+    t2 = t * t
+    return c_norm * t2 * t2 * (2.0 * q + 1.0), -5.0 * c_norm * t * t * t * inv_h * inv_h
+
+
 @njit(cache=True)
 def kernel_values(r, h, c_norm):
     """Vectorised W(r) for tests and post-processing."""

@@ -1,12 +1,15 @@
 """The stage pipeline of one step, assembled once from the case.
 
-| stage | computes                       | ghosts need |
-|-------|--------------------------------|-------------|
-| 1     | theta, rho, p (2.11, 2.12)     | x           |
-| 2     | smoothed colour (2.17)         | theta       |
-| 3     | n, n^, mask (2.16)             | colour      |
-| 4     | curvature (2.18)               | n^, mask    |
-| 5     | du/dt (2.9, 2.10, 2.19, 2.20)  | p, theta, v                        |
+| stage | computes                            | ghosts need     |
+|-------|-------------------------------------|-----------------|
+| 1     | theta, rho, p (2.11, 2.12)          | x               |
+| 2     | smoothed colour (2.17)              | theta           |
+| 3     | n, n^, mask (2.16)                  | colour          |
+| 4+5   | curvature (2.18) and du/dt (2.9,    | n^, mask, v,    |
+|       | 2.10, 2.19, 2.20) in one pass       | p/theta^2, 1/theta^2 |
+
+Stages 4 and 5 are fused (one pass over the neighbours): kappa_a needs only
+stage-3 fields of the neighbours, and the CSF force of a only its own kappa.
 
 A scene gets only what it needs: single phase or sigma = 0 runs stages 1
 and 5 without surface tension or interface terms; epsilon = 0 drops 2.20;
@@ -22,6 +25,7 @@ import numpy as np
 from ..kernels import pairloops
 from ..kernels.wendland import normalisation
 from .surface_tension import normal_threshold
+from .viscosity import harmonic_viscosity
 
 log = logging.getLogger(__name__)
 
@@ -54,7 +58,8 @@ class Pipeline:
         self.rho0 = np.array([d.rho_g, d.rho_l])
         self.gamma = np.array(gam, float)
         self.b_coeff = np.array([d.B, d.B])
-        self.mu = np.array([d.mu_g, d.mu_l])
+        self.mu_ab = harmonic_viscosity([d.mu_g, d.mu_l])
+        self.m_total = None             # global mass, for the CSF net-force correction
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
@@ -62,13 +67,12 @@ class Pipeline:
         if self.surface_tension:
             self._colour = pairloops.make_colour(case.dim)
             self._normals = pairloops.make_normals(case.dim)
-            self._curvature = pairloops.make_curvature(case.dim)
 
     def describe(self):
         """The stages and terms that run, for the log."""
         stages = ["1 density+EOS (2.11, 2.12)"]
         if self.surface_tension:
-            stages += ["2 smoothed colour (2.17)", "3 normals (2.16)", "4 curvature (2.18)"]
+            stages += ["2 smoothed colour (2.17)", "3 normals (2.16)"]
         terms = ["pressure 2.9"]
         if self.viscous:
             terms.append("viscous 2.10")
@@ -76,7 +80,8 @@ class Pipeline:
             terms.append("CSF 2.19" + (" (zero net force)" if self.zero_net_force else ""))
         if self.interface:
             terms.append(f"interface 2.20 (epsilon={self.epsilon:g})")
-        stages.append("5 accelerations [" + ", ".join(terms) + "]")
+        stages.append(("4+5 curvature (2.18) and accelerations [" if self.surface_tension
+                       else "5 accelerations [") + ", ".join(terms) + "]")
         return "; ".join(stages)
 
     def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None):
@@ -97,24 +102,22 @@ class Pipeline:
         h_args = (self.inv_h, self.c_norm)
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
-                      parts.theta, parts.rho, parts.p)
+                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt, parts.n_liquid)
         if self.surface_tension:
-            refresh(["theta"])
-            self._colour(parts.x, parts.phase, parts.theta, n, off, idx, length, periodic,
+            refresh(["theta", "it2", "pt"])
+            self._colour(parts.x, parts.phase, parts.theta, parts.n_liquid, n, off, idx,
+                         length, periodic,
                          *h_args, parts.color)
             refresh(["color"])
             self._normals(parts.x, parts.color, parts.theta, n, off, idx, length, periodic,
                           *h_args, self.threshold, parts.normal, parts.nhat, parts.mask)
             refresh(["nhat", "mask"])
-            self._curvature(parts.x, parts.nhat, parts.mask, parts.theta, n, off, idx,
-                            length, periodic, *h_args, parts.kappa)
-            refresh(["p"])
         else:
-            refresh(["theta", "p"])
-        self._accel(parts.x, parts.v, parts.theta, parts.p, parts.rho, parts.phase,
-                    parts.color, parts.normal, parts.kappa, parts.mask, n, off, idx,
-                    length, periodic, *h_args, self.eta2, self.mass, self.mu,
-                    self.sigma, self.epsilon, parts.acc, parts.acc_st)
+            refresh(["it2", "pt"])
+        self._accel(parts.x, parts.v, parts.theta, parts.it2, parts.pt, parts.rho, parts.phase,
+                    parts.normal, parts.nhat, parts.mask, n, off, idx, length, periodic,
+                    *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
+                    parts.kappa, parts.acc, parts.acc_st)
         if self.surface_tension:
             self._remove_net_csf_force(parts, reduce_sum)
 
@@ -123,16 +126,22 @@ class Pipeline:
 
         ``reduce_sum(values (n, k))`` returns global column sums; the decomposition
         gives one independent of the rank count, so runs stay bit for bit equal.
+        Only masked particles carry a CSF force, so only their rows are summed;
+        the total mass is summed once.
         """
         n = parts.n_owned
-        m = self.mass[parts.phase[:n]]
-        f = m[:, None] * parts.acc_st[:n]
-        cols = np.empty((n, self.dim + 2))
-        cols[:, :self.dim] = f
+        if self.m_total is None:
+            m_all = self.mass[parts.phase[:n]][:, None]
+            self.m_total = float((reduce_sum(m_all) if reduce_sum is not None
+                                  else m_all.sum(axis=0))[0])
+        rows = np.flatnonzero(parts.mask[:n])
+        m = self.mass[parts.phase[rows]]
+        cols = np.empty((len(rows), self.dim + 1))
+        f = cols[:, :self.dim]
+        np.multiply(m[:, None], parts.acc_st[rows], out=f)
         cols[:, self.dim] = np.sqrt((f * f).sum(axis=1))
-        cols[:, self.dim + 1] = m
         tot = reduce_sum(cols) if reduce_sum is not None else cols.sum(axis=0)
-        f_net, f_abs, m_tot = tot[:self.dim], tot[self.dim], tot[self.dim + 1]
+        f_net, f_abs = tot[:self.dim], tot[self.dim]
         self.csf_net_force = float(np.sqrt((f_net ** 2).sum()) / f_abs) if f_abs > 0 else 0.0
         if self.zero_net_force:
-            parts.acc[:n] -= f_net / m_tot
+            parts.acc[:n] -= f_net / self.m_total

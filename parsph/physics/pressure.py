@@ -10,6 +10,7 @@ from numba import njit
 
 
 @njit(inline="always", cache=True)
-def pressure_pair(p_a, p_b, inv_theta_a2, inv_theta_b2, f_ab):
-    """Scalar multiplying r_ab in m_a du_a/dt (eq. 2.9, with the minus sign)."""
-    return -(p_a * inv_theta_a2 + p_b * inv_theta_b2) * f_ab
+def pressure_pair(pt_a, pt_b, f_ab):
+    """Scalar multiplying r_ab in m_a du_a/dt (eq. 2.9, with the minus sign);
+    pt = p / theta^2 per particle (stage 1)."""
+    return -(pt_a + pt_b) * f_ab

@@ -12,6 +12,8 @@ and, for the Rayleigh-Plateau scene, the paper's grid-based analysis
 
 * ``interface.png``: the c = 0.5 isoline (2D) of the colour grid at a row of
   times (Figs. 2, 4, 5); in 3D the c = 0.5 contour of the central xy slice;
+* ``isosurface.png`` (3D): the c = 0.5 isosurface at a row of times
+  (:mod:`parsph.post.isosurface`, marching tetrahedra);
 * ``growth.png``: the disturbance growth of eq. 3.6 against t+ (Figs. 3, 8);
 * ``breakup_profile.png``: the colour along the axis at the first snapshot
   after break-up (Fig. 6);
@@ -19,7 +21,9 @@ and, for the Rayleigh-Plateau scene, the paper's grid-based analysis
 and adds to ``summary.json``: ``breakup_time_plus`` (null without break-up),
 ``breakup_time_resolution_plus`` (the snapshot spacing around it),
 ``disturbance_growth`` {t_plus, value}, ``droplets`` (at the last snapshot),
-``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis``.
+``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis``; for the
+validation scenes (drop, taylor_green) ``analytic``: the measured quantity
+against its analytic value (:mod:`parsph.post.analytic`).
 """
 import csv
 import json
@@ -30,10 +34,11 @@ import numpy as np
 import yaml
 
 from ..io.snapshot import list_snapshots, read_snapshot
-from . import breakup, droplets, grid
+from . import analytic, breakup, droplets, grid, isosurface
 
 
-def _stats(run_dir):
+def read_stats(run_dir):
+    """stats.csv as a dict of columns (numeric columns as arrays)."""
     with open(os.path.join(run_dir, "stats.csv")) as fh:
         rows = list(csv.DictReader(fh))
     cols = {}
@@ -52,7 +57,7 @@ def post_run(run_dir, n_panels=6):
 
     fig_dir = os.path.join(run_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
-    st = _stats(run_dir)
+    st = read_stats(run_dir)
     t = st["t_plus"]
     results = {}
     has_column = "neck_over_r0" in st
@@ -97,6 +102,10 @@ def post_run(run_dir, n_panels=6):
         case = yaml.safe_load(first["case"])
         if case.get("scene") == "rayleigh_plateau":
             results.update(_rayleigh_plateau(snaps, case, fig_dir, plt))
+        else:
+            metrics = analytic.run_metrics(run_dir)
+            if metrics is not None:
+                results["analytic"] = metrics
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
     summary.update(results)
@@ -113,13 +122,17 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt):
     masses = np.array([d["mass_g"], d["mass_l"]])
     rows = []
     grids = []
-    for path in snaps:
+    pick = np.unique(np.linspace(0, len(snaps) - 1, 6).round().astype(int))
+    surfaces = {}
+    for k, path in enumerate(snaps):
         f, a = read_snapshot(path)
         vol = masses[f["phase"]] / f["rho"]
         c = grid.colour_grid(f["x"], f["phase"].astype(float), vol, dim, L, dr, h)
         rows.append((float(a["t_plus"]), breakup.axis_colour_min(c), breakup.ligament_radius(c, dr),
                      breakup.r_max(c, dr, L)))
         grids.append(c if dim == 2 else c[:, :, c.shape[2] // 2])
+        if dim == 3 and k in pick:
+            surfaces[k] = isosurface.triangles(c, dr)
     t = np.array([r[0] for r in rows])
     axis = np.array([r[1] for r in rows])
     lig = np.array([r[2] for r in rows])
@@ -142,7 +155,15 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt):
 
     n = grids[0].shape[0]
     ax_c = grid.grid_axes(n, dr)
-    pick = np.unique(np.linspace(0, len(grids) - 1, 6).round().astype(int))
+    if dim == 3:
+        fig = plt.figure(figsize=(2.8 * len(pick), 3.0))
+        for i, k in enumerate(pick):
+            ax = fig.add_subplot(1, len(pick), i + 1, projection="3d")
+            isosurface.render(ax, surfaces[k], L, title=f"t+ = {t[k]:.2f}")
+        fig.suptitle("isosurface c = 0.5 (marching tetrahedra)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(fig_dir, "isosurface.png"), dpi=120)
+        plt.close(fig)
     fig, axes = plt.subplots(1, len(pick), figsize=(2.6 * len(pick), 2.9), squeeze=False)
     for ax, k in zip(axes[0], pick):
         ax.contour(ax_c, ax_c, grids[k].T, levels=[0.5], colors="k", linewidths=1)

@@ -57,3 +57,21 @@ def test_restart_repeats_uninterrupted_run_on_one_rank(tmp_path):
     b = _state(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1])
     for k in a:
         assert np.array_equal(a[k], b[k])
+
+
+def test_stats_resume_drops_rows_after_the_checkpoint(tmp_path):
+    """A restart from step 20 keeps rows <= 20 and continues the wall clock from there."""
+    from parsph.io.rundir import StatsWriter
+
+    path = str(tmp_path / "stats.csv")
+    cols = ["step", "t", "wall_seconds"]
+    w = StatsWriter(path, cols, True)
+    for step in (0, 10, 20, 30, 40):
+        w.row({"step": step, "t": step * 0.1, "wall_seconds": step * 2.0})
+    w.close()
+    w = StatsWriter(path, cols, True, resume_step=20)
+    assert w.wall_offset == 40.0
+    w.row({"step": 30, "t": 3.0, "wall_seconds": 61.0})
+    w.close()
+    steps = [int(line.split(",")[0]) for line in open(path).read().split()[1:]]
+    assert steps == [0, 10, 20, 30]

@@ -92,3 +92,21 @@ def test_droplets_straddling_the_periodic_boundary():
         got = np.array(drop["centroid"])
         want = np.array([cx, cy, cz])
         assert np.abs((got - want + 0.5) % 1.0 - 0.5).max() < dr
+
+
+def test_isosurface_area_of_a_sphere_also_across_the_periodic_corner():
+    """Marching tetrahedra: a sphere's c = 0.5 surface has area 4 pi R^2 within 1 %."""
+    import math
+
+    from parsph.post.isosurface import surface_area, triangles
+
+    n, R = 40, 0.23
+    dr = 1.0 / n
+    g = (np.arange(n) + 0.5) * dr
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    for centre in (0.5, 0.0):           # 0.0: the sphere straddles all six faces
+        d = [((q - centre + 0.5) % 1.0) - 0.5 for q in (X, Y, Z)]
+        r = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+        c = 0.5 * (1 - np.tanh((r - R) / (1.5 * dr)))
+        area = surface_area(triangles(c, dr))
+        assert abs(area / (4 * math.pi * R * R) - 1) < 0.01
