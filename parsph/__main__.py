@@ -101,12 +101,18 @@ def _run(case, args):
 
 
 def _post(args):
+    """``post RUN_DIR``; under mpirun every rank reads and grids its share of the particles."""
+    from mpi4py import MPI
+
+    from .io.snapshot import SnapshotReader
     from .post.report import post_run
 
+    comm = MPI.COMM_WORLD
     if not os.path.isdir(args.run_dir):
-        print(f"parsph: error: run directory {args.run_dir!r} not found", file=sys.stderr)
+        if comm.Get_rank() == 0:
+            print(f"parsph: error: run directory {args.run_dir!r} not found", file=sys.stderr)
         return 2
-    post_run(args.run_dir)
+    post_run(args.run_dir, reader=SnapshotReader(comm if comm.Get_size() > 1 else None))
     return 0
 
 

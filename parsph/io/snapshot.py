@@ -108,3 +108,43 @@ def list_snapshots(run_dir):
     if not os.path.isdir(d):
         return []
     return sorted(os.path.join(d, f) for f in os.listdir(d) if f.startswith("snap_") and f.endswith(".h5"))
+
+
+def read_snapshot_rows(path, names, part=0, parts=1):
+    """(fields, attrs) with this part's equal share of the rows of ``names``.
+
+    Every rank of a parallel ``post`` opens the file read-only and reads its
+    own contiguous rows: no collective needed, and the rows of all parts
+    together are the whole snapshot.
+    """
+    with h5py.File(path, "r") as fh:
+        n = fh["particles"]["x"].shape[0]
+        lo, hi = n * part // parts, n * (part + 1) // parts
+        fields = {k: fh["particles"][k][lo:hi] for k in names}
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in fh.attrs.items()}
+    return fields, attrs
+
+
+class SnapshotReader:
+    """Reads snapshots for ``post`` on one or many ranks; sums partial grids.
+
+    ``comm`` None is one process. The communicator stays here (io/), the
+    post-processing sees only ``read`` / ``sum`` / ``is_root``.
+    """
+
+    def __init__(self, comm=None):
+        self.comm = comm
+        self.rank = comm.Get_rank() if comm is not None else 0
+        self.size = comm.Get_size() if comm is not None else 1
+        self.is_root = self.rank == 0
+
+    def read(self, path, names):
+        return read_snapshot_rows(path, names, self.rank, self.size)
+
+    def sum(self, arr):
+        """Element-wise sum over the ranks (the result on every rank)."""
+        if self.size == 1:
+            return arr
+        out = np.empty_like(arr)
+        self.comm.Allreduce(np.ascontiguousarray(arr), out)
+        return out

@@ -33,7 +33,7 @@ import numpy as np
 
 import yaml
 
-from ..io.snapshot import list_snapshots, read_snapshot
+from ..io.snapshot import SnapshotReader, list_snapshots, read_snapshot, read_snapshot_rows
 from . import analytic, breakup, droplets, grid, isosurface
 
 
@@ -50,7 +50,23 @@ def read_stats(run_dir):
     return cols
 
 
-def post_run(run_dir, n_panels=6):
+def post_run(run_dir, n_panels=6, reader=None):
+    """Figures and results of a finished run (module doc); returns the results.
+
+    ``reader`` (:class:`parsph.io.snapshot.SnapshotReader`) spreads the colour
+    grids over the ranks of a parallel ``post``: every rank reads and
+    interpolates its share of each snapshot's particles, the partial grids are
+    summed, and rank 0 does the rest (it alone writes; the others return None).
+    """
+    reader = reader or SnapshotReader()
+    if not reader.is_root:
+        snaps = list_snapshots(run_dir)
+        if snaps:
+            case = yaml.safe_load(read_snapshot_rows(snaps[0], [])[1]["case"])
+            if case.get("scene") == "rayleigh_plateau":
+                for _ in colour_grids(snaps, case, reader):
+                    pass
+        return None
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -101,7 +117,7 @@ def post_run(run_dir, n_panels=6):
         first = read_snapshot(snaps[0])[1]
         case = yaml.safe_load(first["case"])
         if case.get("scene") == "rayleigh_plateau":
-            results.update(_rayleigh_plateau(snaps, case, fig_dir, plt))
+            results.update(_rayleigh_plateau(snaps, case, fig_dir, plt, reader))
         else:
             metrics = analytic.run_metrics(run_dir)
             if metrics is not None:
@@ -114,25 +130,35 @@ def post_run(run_dir, n_panels=6):
     return results
 
 
-def _rayleigh_plateau(snaps, case, fig_dir, plt):
-    """The paper's grid analysis of a Rayleigh-Plateau run (see module doc)."""
+def colour_grids(snaps, case, reader):
+    """(t+, colour grid) of each snapshot; every rank of ``reader`` takes part."""
     d = case["derived"]
     dim, L, dr, h = case["dim"], d["L"], d["dr"], d["h"]
-    r0 = case["rayleigh_plateau"]["r0"]
     masses = np.array([d["mass_g"], d["mass_l"]])
+    for path in snaps:
+        f, a = reader.read(path, ["x", "phase", "rho"])
+        vol = masses[f["phase"]] / f["rho"]
+        c = grid.colour_grid(f["x"], f["phase"].astype(float), vol, dim, L, dr, h)
+        yield float(a["t_plus"]), reader.sum(c)
+
+
+def _rayleigh_plateau(snaps, case, fig_dir, plt, reader):
+    """The paper's grid analysis of a Rayleigh-Plateau run (see module doc)."""
+    d = case["derived"]
+    dim, L, dr = case["dim"], d["L"], d["dr"]
+    r0 = case["rayleigh_plateau"]["r0"]
     rows = []
     grids = []
     pick = np.unique(np.linspace(0, len(snaps) - 1, 6).round().astype(int))
     surfaces = {}
-    for k, path in enumerate(snaps):
-        f, a = read_snapshot(path)
-        vol = masses[f["phase"]] / f["rho"]
-        c = grid.colour_grid(f["x"], f["phase"].astype(float), vol, dim, L, dr, h)
-        rows.append((float(a["t_plus"]), breakup.axis_colour_min(c), breakup.ligament_radius(c, dr),
+    c_last = None
+    for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader)):
+        rows.append((t_plus, breakup.axis_colour_min(c), breakup.ligament_radius(c, dr),
                      breakup.r_max(c, dr, L)))
         grids.append(c if dim == 2 else c[:, :, c.shape[2] // 2])
         if dim == 3 and k in pick:
             surfaces[k] = isosurface.triangles(c, dr)
+        c_last = c
     t = np.array([r[0] for r in rows])
     axis = np.array([r[1] for r in rows])
     lig = np.array([r[2] for r in rows])
@@ -148,9 +174,6 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt):
     out["breakup_time_resolution_plus"] = spacing
     out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
                                   if spacing else "single snapshot")
-    last = read_snapshot(snaps[-1])[0]
-    vol = masses[last["phase"]] / last["rho"]
-    c_last = grid.colour_grid(last["x"], last["phase"].astype(float), vol, dim, L, dr, h)
     out["droplets"] = droplets.find_droplets(c_last, dr, L, r0)
 
     n = grids[0].shape[0]

@@ -106,3 +106,29 @@ def test_restart_on_another_rank_count_matches_uninterrupted():
             assert np.array_equal(a[k], b[k]), f"{k} not bit for bit ({rel:.1e})"
 
     _on_root(comm, check)
+
+
+@pytest.mark.mpi(min_size=2)
+def test_parallel_post_equals_serial_post():
+    """post under mpirun (each rank grids its share of the particles) = serial post."""
+    from parsph.io.snapshot import SnapshotReader
+    from parsph.post.report import post_run
+
+    comm = MPI.COMM_WORLD
+    base = _shared_dir(comm)
+    run_dir = os.path.join(base, "run")
+    _run(comm, run_dir, 150)
+    par = post_run(run_dir, reader=SnapshotReader(comm))
+    assert (par is None) == (comm.Get_rank() != 0)
+
+    def check():
+        ser = post_run(run_dir)
+        g_par, g_ser = par["disturbance_growth"], ser["disturbance_growth"]
+        assert len(g_ser["t_plus"]) >= 5 and g_par["t_plus"] == g_ser["t_plus"]
+        assert np.allclose(g_par["value"], g_ser["value"], rtol=0, atol=1e-12)
+        assert par["min_neck_over_r0_grid"] == pytest.approx(ser["min_neck_over_r0_grid"], abs=1e-12)
+        assert len(par["droplets"]) == len(ser["droplets"]) >= 1
+        for a, b in zip(par["droplets"], ser["droplets"]):
+            assert a["radius_over_r0"] == pytest.approx(b["radius_over_r0"], rel=1e-9)
+
+    _on_root(comm, check)
