@@ -34,6 +34,8 @@ def _parser():
             p.add_argument("-v", "--verbose", action="store_true")
     p = sub.add_parser("post", help="figures and diagnostics of a finished run")
     p.add_argument("run_dir")
+    p.add_argument("--compare", nargs="+", default=[], metavar="RUN_DIR",
+                   help="overlay the disturbance growth of these (post-processed) runs")
     p = sub.add_parser("study", help="run (or continue) a resolution study and write its report")
     p.add_argument("study", help="study YAML file")
     p.add_argument("--report-only", action="store_true",
@@ -112,7 +114,13 @@ def _post(args):
         if comm.Get_rank() == 0:
             print(f"parsph: error: run directory {args.run_dir!r} not found", file=sys.stderr)
         return 2
-    post_run(args.run_dir, reader=SnapshotReader(comm if comm.Get_size() > 1 else None))
+    try:
+        post_run(args.run_dir, reader=SnapshotReader(comm if comm.Get_size() > 1 else None),
+                 compare=args.compare)
+    except FileNotFoundError as exc:
+        if comm.Get_rank() == 0:
+            print(f"parsph: error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

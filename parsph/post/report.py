@@ -14,7 +14,8 @@ and, for the Rayleigh-Plateau scene, the paper's grid-based analysis
   times (Figs. 2, 4, 5); in 3D the c = 0.5 contour of the central xy slice;
 * ``isosurface.png`` (3D): the c = 0.5 isosurface at a row of times
   (:mod:`parsph.post.isosurface`, marching tetrahedra);
-* ``growth.png``: the disturbance growth of eq. 3.6 against t+ (Figs. 3, 8);
+* ``growth.png``: the disturbance growth of eq. 3.6 against t+ (Figs. 3, 8),
+  with the curves of the runs given by ``compare`` (``post --compare DIR ...``);
 * ``breakup_profile.png``: the colour along the axis at the first snapshot
   after break-up (Fig. 6);
 
@@ -50,7 +51,22 @@ def read_stats(run_dir):
     return cols
 
 
-def post_run(run_dir, n_panels=6, reader=None):
+def _reference_curves(run_dirs):
+    """Disturbance-growth curves of other (post-processed) runs, by directory name."""
+    out = {}
+    for d in run_dirs:
+        path = os.path.join(d, "summary.json")
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"--compare {d!r}: no summary.json there")
+        with open(path) as fh:
+            g = json.load(fh).get("disturbance_growth")
+        if g is None:
+            raise FileNotFoundError(f"--compare {d!r}: not post-processed yet (run post on it first)")
+        out[os.path.basename(os.path.normpath(d))] = g
+    return out
+
+
+def post_run(run_dir, n_panels=6, reader=None, compare=None):
     """Figures and results of a finished run (module doc); returns the results.
 
     ``reader`` (:class:`parsph.io.snapshot.SnapshotReader`) spreads the colour
@@ -59,6 +75,7 @@ def post_run(run_dir, n_panels=6, reader=None):
     summed, and rank 0 does the rest (it alone writes; the others return None).
     """
     reader = reader or SnapshotReader()
+    references = _reference_curves(compare or ())   # every rank: all fail alike, none waits
     if not reader.is_root:
         snaps = list_snapshots(run_dir)
         if snaps:
@@ -117,7 +134,7 @@ def post_run(run_dir, n_panels=6, reader=None):
         first = read_snapshot(snaps[0])[1]
         case = yaml.safe_load(first["case"])
         if case.get("scene") == "rayleigh_plateau":
-            results.update(_rayleigh_plateau(snaps, case, fig_dir, plt, reader))
+            results.update(_rayleigh_plateau(snaps, case, fig_dir, plt, reader, references))
         else:
             metrics = analytic.run_metrics(run_dir)
             if metrics is not None:
@@ -142,7 +159,7 @@ def colour_grids(snaps, case, reader):
         yield float(a["t_plus"]), reader.sum(c)
 
 
-def _rayleigh_plateau(snaps, case, fig_dir, plt, reader):
+def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     """The paper's grid analysis of a Rayleigh-Plateau run (see module doc)."""
     d = case["derived"]
     dim, L, dr = case["dim"], d["L"], d["dr"]
@@ -198,11 +215,13 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader):
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.plot(t, growth, "o-", ms=3)
+    ax.plot(t, growth, "o-", ms=3, label="this run")
+    for name, ref in (compare or {}).items():
+        ax.plot(ref["t_plus"], ref["value"], "-", lw=1, label=name)
     ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)")
     if tb is not None:
         ax.axvline(tb, color="r", lw=0.8, label=f"break-up t+ = {tb:.3f}")
-        ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(fig_dir, "growth.png"), dpi=110)
     plt.close(fig)

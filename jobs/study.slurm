@@ -1,0 +1,18 @@
+#!/bin/bash
+# Slurm template: a resolution study, each case launched with srun on the job's nodes.
+# Submit with:  sbatch --export=STUDY=studies/rp2d_resolution.yaml jobs/study.slurm
+# In the study file set `ranks:` to the MPI ranks per case and
+# `launcher: "srun -n {ranks}"`; a resubmitted job continues where the last one
+# stopped (completed cases are kept, interrupted ones restart from their checkpoints).
+#SBATCH --job-name=parsph-study
+#SBATCH --nodes=2
+#SBATCH --ntasks-per-node=32
+#SBATCH --cpus-per-task=1
+#SBATCH --time=24:00:00
+#SBATCH --output=%x-%j.out
+set -euo pipefail
+STUDY=${STUDY:-studies/rp2d_resolution.yaml}
+# module load openmpi hdf5/parallel
+source .venv/bin/activate
+export NUMBA_CACHE_DIR=${NUMBA_CACHE_DIR:-$PWD/.numba_cache}
+python -m parsph study "$STUDY"
