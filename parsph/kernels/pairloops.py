@@ -47,31 +47,36 @@ def make_density(dim):
 
     Also the per-particle factors of the momentum terms, it2 = 1/theta^2 and
     pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loop of stage 5 reads
-    them instead of dividing per pair, and the number of liquid particles in
-    the list, ``n_liquid`` (stage 2 skips particles with none).
+    them instead of dividing per pair; the number of liquid particles in the
+    list, ``n_liquid`` (stage 2 skips particles with none), and whether the
+    list holds a ghost, ``ghost_nb`` (stage 3 must then always run).
     """
     dim3 = dim == 3
 
     @njit(inline="always", cache=True)
-    def _theta(x, phase, a, k0, k1, nbr, length, periodic, inv_h, c_norm):
+    def _theta(x, phase, n_owned, a, k0, k1, nbr, length, periodic, inv_h, c_norm):
         s = 0.0
         nl = 0
+        ng = 0
         for k in range(k0, k1):
             b = nbr[k]
             _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
             s += number_density_pair(wf_of_r2(r2, inv_h, c_norm)[0])
             nl += phase[b]
-        return s, nl
+            ng += b >= n_owned
+        return s, nl, ng
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
-                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt, n_liquid):
+                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt, n_liquid,
+                    ghost_nb):
         for a in prange(n_owned):
-            s, nl = _theta(x, phase, a, offsets[a], offsets[a + 1], nbr, length, periodic,
-                           inv_h, c_norm)
+            s, nl, ng = _theta(x, phase, n_owned, a, offsets[a], offsets[a + 1], nbr, length,
+                               periodic, inv_h, c_norm)
             ph = phase[a]
             theta[a] = s
             n_liquid[a] = nl
+            ghost_nb[a] = ng > 0
             rho[a] = mass[ph] * s
             p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
             it2[a] = 1.0 / (s * s)
@@ -85,18 +90,27 @@ def make_colour(dim):
     """Stage 2: smoothed colour, eq. 2.17 (c = phase: 1 liquid, 0 gas).
 
     A particle with no liquid particle in its list has c~ = 0 exactly and is
-    skipped: most of the gas, far from the interface.
+    skipped: most of the gas, far from the interface. The pass also marks the
+    ``band``: every particle with liquid in its list and every owned particle
+    in such a list. Lists are symmetric, so an owned particle outside the band
+    with no ghost in its list sees only c~ = 0 around it, and its normal is
+    exactly 0 (stage 3 skips it). Marking writes True only, so threads that
+    mark the same particle agree.
     """
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
     def smoothed_colour(x, phase, theta, n_liquid, n_owned, offsets, nbr, length, periodic,
-                        inv_h, c_norm, color):
+                        inv_h, c_norm, color, band):
+        band[:n_owned] = False
         for a in prange(n_owned):
             s = 0.0
             if n_liquid[a] > 0:
+                band[a] = True
                 for k in range(offsets[a], offsets[a + 1]):
                     b = nbr[k]
+                    if b < n_owned:
+                        band[b] = True
                     if phase[b] == 0:
                         continue
                     _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
@@ -108,27 +122,32 @@ def make_colour(dim):
 
 @lru_cache(maxsize=None)
 def make_normals(dim):
-    """Stage 3: n (eq. 2.16), unit normal and the |n| > 0.01/h mask."""
+    """Stage 3: n (eq. 2.16), unit normal and the |n| > 0.01/h mask.
+
+    Particles outside the stage-2 band with no ghost neighbour have n = 0
+    exactly (see :func:`make_colour`) and are not looped over.
+    """
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
-    def interface_normals(x, color, theta, n_owned, offsets, nbr, length, periodic,
-                          inv_h, c_norm, threshold, normal, nhat, mask):
+    def interface_normals(x, color, theta, band, ghost_nb, n_owned, offsets, nbr, length,
+                          periodic, inv_h, c_norm, threshold, normal, nhat, mask):
         for a in prange(n_owned):
             nx = 0.0
             ny = 0.0
             nz = 0.0
             ca = color[a]
-            for k in range(offsets[a], offsets[a + 1]):
-                b = nbr[k]
-                dc = color[b] - ca
-                if dc == 0.0:
-                    continue
-                dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                coef = dc * f_of_r2(r2, inv_h, c_norm) / theta[b]
-                nx += coef * dx
-                ny += coef * dy
-                nz += coef * dz
+            if band[a] or ghost_nb[a]:
+                for k in range(offsets[a], offsets[a + 1]):
+                    b = nbr[k]
+                    dc = color[b] - ca
+                    if dc == 0.0:
+                        continue
+                    dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
+                    coef = dc * f_of_r2(r2, inv_h, c_norm) / theta[b]
+                    nx += coef * dx
+                    ny += coef * dy
+                    nz += coef * dz
             nn = math.sqrt(nx * nx + ny * ny + nz * nz)
             normal[a, 0] = nx
             normal[a, 1] = ny

@@ -102,15 +102,16 @@ class Pipeline:
         h_args = (self.inv_h, self.c_norm)
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
-                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt, parts.n_liquid)
+                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt, parts.n_liquid,
+                      parts.ghost_nb)
         if self.surface_tension:
             refresh(["theta", "it2", "pt"])
             self._colour(parts.x, parts.phase, parts.theta, parts.n_liquid, n, off, idx,
-                         length, periodic,
-                         *h_args, parts.color)
+                         length, periodic, *h_args, parts.color, parts.band)
             refresh(["color"])
-            self._normals(parts.x, parts.color, parts.theta, n, off, idx, length, periodic,
-                          *h_args, self.threshold, parts.normal, parts.nhat, parts.mask)
+            self._normals(parts.x, parts.color, parts.theta, parts.band, parts.ghost_nb, n, off,
+                          idx, length, periodic, *h_args, self.threshold, parts.normal,
+                          parts.nhat, parts.mask)
             refresh(["nhat", "mask"])
         else:
             refresh(["it2", "pt"])
