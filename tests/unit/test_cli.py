@@ -84,3 +84,36 @@ drop: {{radius: 0.25, mode: 2, amplitude: 0.3}}
     assert "run failed" in r.stderr and "Traceback" not in r.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["status"].startswith("failed:")
+
+
+def test_one_failing_rank_aborts_the_whole_job(tmp_path):
+    """An exception on rank 1 only (injected from outside the package) ends both ranks
+    promptly with that rank's message, instead of rank 0 waiting in a collective."""
+    case = _case(tmp_path, f"""
+scene: drop
+resolution: {{L_over_h: 16, h_over_dr: 2.0}}
+time: {{end: 1.0, output_every: 0.5}}
+output: {{dir: {tmp_path}/run}}
+drop: {{radius: 0.2}}
+""")
+    script = tmp_path / "inject.py"
+    script.write_text(f"""
+import sys
+from mpi4py import MPI
+import parsph.simulation as sim
+from parsph.__main__ import main
+
+real = sim.Simulation.advance
+
+def advance(self, dt):
+    if MPI.COMM_WORLD.Get_rank() == 1 and self.step == 5:
+        raise MemoryError("injected failure on rank 1")
+    return real(self, dt)
+
+sim.Simulation.advance = advance
+sys.exit(main([{case!r}]))
+""")
+    r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable, str(script)],
+                       capture_output=True, text=True, env=MPI_ENV, timeout=90)  # a hang fails here
+    assert r.returncode != 0
+    assert "rank 1 failed: injected failure on rank 1; aborting all ranks" in r.stderr
