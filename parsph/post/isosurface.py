@@ -77,8 +77,11 @@ def surface_area(tri):
                                       axis=1).sum())
 
 
-def render(ax, tri, L, title=None, elev=20, azim=-60):
-    """Draw triangles on a matplotlib 3D axis, shaded by a fixed light."""
+def render(ax, tri, L, title=None, elev=20, azim=-60, span=1.0):
+    """Draw triangles on a matplotlib 3D axis, shaded by a fixed light.
+
+    ``span`` < 1 shows only the central ``span`` L of y and z (the column's region).
+    """
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     if len(tri):
@@ -88,8 +91,9 @@ def render(ax, tri, L, title=None, elev=20, azim=-60):
         shade = 0.35 + 0.65 * np.abs(n @ (light / np.linalg.norm(light)))
         colours = np.clip(shade[:, None] * np.array([0.16, 0.38, 0.72]), 0, 1)
         ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolors="none"))
-    ax.set(xlim=(0, L), ylim=(0, L), zlim=(0, L))
-    ax.set_box_aspect((1, 1, 1))
+    lo, hi = 0.5 * L * (1 - span), 0.5 * L * (1 + span)
+    ax.set(xlim=(0, L), ylim=(lo, hi), zlim=(lo, hi))
+    ax.set_box_aspect((1, span, span))
     ax.view_init(elev=elev, azim=azim)
     ax.set_axis_off()
     if title:

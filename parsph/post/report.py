@@ -199,7 +199,7 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
         fig = plt.figure(figsize=(2.8 * len(pick), 3.0))
         for i, k in enumerate(pick):
             ax = fig.add_subplot(1, len(pick), i + 1, projection="3d")
-            isosurface.render(ax, surfaces[k], L, title=f"t+ = {t[k]:.2f}")
+            isosurface.render(ax, surfaces[k], L, title=f"t+ = {t[k]:.2f}", span=0.6)
         fig.suptitle("isosurface c = 0.5 (marching tetrahedra)")
         fig.tight_layout()
         fig.savefig(os.path.join(fig_dir, "isosurface.png"), dpi=120)
