@@ -77,17 +77,24 @@ def max_norm(u):
 
 
 @njit(cache=True)
-def max_displacement(x, x0):
-    """max_a |x_a - x0_a|: the Verlet-list travel since the last build."""
-    m = 0.0
+def two_largest_displacements(x, x0):
+    """The two largest |x_a - x0_a| (0 where fewer particles): the Verlet-list
+    travel since the last build. A pair's separation has changed by at most the
+    sum of its two displacements, so the list holds while the sum of the two
+    largest is below the skin."""
+    m1 = 0.0
+    m2 = 0.0
     for a in range(x.shape[0]):
         s = 0.0
         for d in range(x.shape[1]):
             dd = x[a, d] - x0[a, d]
             s += dd * dd
-        if s > m:
-            m = s
-    return math.sqrt(m)
+        if s > m1:
+            m2 = m1
+            m1 = s
+        elif s > m2:
+            m2 = s
+    return math.sqrt(m1), math.sqrt(m2)
 
 
 def kick(v, acc, half_dt):

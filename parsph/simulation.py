@@ -14,7 +14,7 @@ import numpy as np
 import yaml
 
 from . import __version__
-from .integrator import TimeStep, choose, drift, kick, max_displacement
+from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .case import build_case
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
@@ -52,9 +52,11 @@ class Simulation:
         self.dt = 0.0
         self.dt_limit = ""
         self.support = 2.0 * case.derived.h
-        # Verlet list: neighbours within support + skin, rebuilt once some
-        # particle has moved skin/2 from where it was at the last build (the
-        # global max: the decision is the same on every rank)
+        # Verlet list: neighbours within support + skin, rebuilt once the two
+        # largest displacements since the last build add up to the skin (no
+        # pair can have closed in by more; global, so the same on every rank).
+        # One fast particle, e.g. a spurious gas current, then costs half as
+        # many rebuilds as with the usual 2 max |dx| >= skin.
         self.skin = case.derived.skin
         self.travel = math.inf
         self.nbr = None
@@ -78,7 +80,7 @@ class Simulation:
         s, p = self.slabs, self.parts
         t0 = time.perf_counter()
         forced = self.force_rebuild
-        rebuild = forced or 2.0 * self.travel >= self.skin
+        rebuild = forced or self.travel >= self.skin
         if rebuild:
             # the first build after a restart neither wraps nor resets the travel,
             # so later builds (and wraps) fall on the same steps as without it
@@ -118,7 +120,8 @@ class Simulation:
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
         drift(p.x[:n], p.v[:n], dt)      # wrapped into the box at the next rebuild
         # the largest displacement since the last neighbour build (global)
-        self.travel = float(self.slabs.max([max_displacement(p.x[:n], p.x_build)])[0])
+        top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n], p.x_build)))
+        self.travel = float(top[-1] + top[-2])
         self.timers["update"] += time.perf_counter() - t0
         self.forces()
         t0 = time.perf_counter()

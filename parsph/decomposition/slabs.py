@@ -8,7 +8,7 @@ The neighbour search therefore sees x as non-periodic (ghosts supply the
 wrap) and y, z as periodic (minimum image), on every rank count.
 
 Halo width = kernel support 2h + Verlet skin: a neighbour list built at
-step n stays valid until any particle may have moved skin/2 (see
+step n stays valid until two particles may have closed in by the skin (see
 :mod:`parsph.simulation`), so ghosts are re-selected and particles migrate
 only when the list is rebuilt; in between, ghost fields are refreshed.
 
@@ -159,6 +159,15 @@ class Slabs:
             self.comm.Allreduce(q, out, op=MPI.SUM)
             q = out
         return q.astype(np.float64) * scale
+
+    def allgather(self, values):
+        """The ``values`` (1D) of every rank, concatenated in rank order."""
+        arr = np.ascontiguousarray(values, dtype=np.float64).ravel()
+        if self.size == 1:
+            return arr.copy()
+        out = np.empty(arr.size * self.size)
+        self.comm.Allgather(arr, out)
+        return out
 
     def total(self, n):
         return int(self.comm.allreduce(int(n), op=MPI.SUM))

@@ -1,9 +1,11 @@
 """Cell-linked lists and neighbour lists (CSR) in a box periodic per axis.
 
 The box is described by its lower corner ``lo``, its extent ``length`` and
-``periodic`` flags per axis. Cells have an edge >= the kernel support 2h.
-Along a periodic axis distances use the minimum image (the axis must hold at
-least 3 cells so that the 3 neighbour cells are distinct); along a
+``periodic`` flags per axis. Cells have an edge >= support / reach and a
+particle's candidates lie in the (2 reach + 1)^dim cells around its own
+(``REACH`` = 2). Along a periodic
+axis distances use the minimum image (the axis must hold at least
+2 reach + 1 cells so that the neighbour cells are distinct); along a
 non-periodic axis (a slab holding its ghosts) the cells simply end.
 
 Particles are binned with a counting sort, so the cell list is two arrays:
@@ -16,14 +18,19 @@ import numpy as np
 from numba import njit, prange
 
 
-def grid_shape(length, support, periodic):
-    """Number of cells per axis: as many as fit with edge >= support."""
-    shape = np.maximum(np.floor(np.asarray(length, float) / support).astype(np.int64), 1)
+# cells of edge support/2 searched 2 cells out: 5^dim cells hold about 30 % (2D) to
+# 40 % (3D) fewer candidates than the 3^dim cells of edge support
+REACH = 2
+
+
+def grid_shape(length, support, periodic, reach=REACH):
+    """Number of cells per axis: as many as fit with edge >= support / reach."""
+    shape = np.maximum(np.floor(np.asarray(length, float) * reach / support).astype(np.int64), 1)
     for ax, p in enumerate(periodic):
-        if p and shape[ax] < 3:
+        if p and shape[ax] < 2 * reach + 1:
             raise ValueError(
-                f"periodic axis {ax} holds {shape[ax]} cells of edge >= {support:g}; "
-                "at least 3 are needed (increase L/h)")
+                f"periodic axis {ax} holds {shape[ax]} cells of edge >= {support / reach:g}; "
+                f"at least {2 * reach + 1} are needed (increase L/h)")
     return shape
 
 
@@ -82,27 +89,33 @@ def min_image(dx, length, periodic):
 
 
 @njit(cache=True)
-def _neighbour_cells(flat, shape, periodic, out):
-    """Flat indices of the 3^dim cells around ``flat``; -1 where outside."""
+def _neighbour_cells(flat, shape, periodic, reach, length, out, shift):
+    """Flat indices of the (2 reach + 1)^dim cells around ``flat`` (-1 where
+    outside), and per cell the shift (0 or -+length) that a periodic wrap adds
+    to its particles' coordinates, so candidates need no minimum-image test."""
     dim = shape.shape[0]
     coord = np.empty(dim, np.int64)
     rem = flat
     for d in range(dim - 1, -1, -1):
         coord[d] = rem % shape[d]
         rem //= shape[d]
+    side = 2 * reach + 1
     total = 1
     for d in range(dim):
-        total *= 3
+        total *= side
     for k in range(total):
         rest = k
         f = 0
         ok = True
         for d in range(dim - 1, -1, -1):
-            off = rest % 3 - 1
-            rest //= 3
+            off = rest % side - reach
+            rest //= side
             c = coord[d] + off
+            shift[k, d] = 0.0
             if c < 0 or c >= shape[d]:
                 if periodic[d]:
+                    # the image across the face: b at x_b - L seen from the low side
+                    shift[k, d] = -length[d] if c < 0 else length[d]
                     c %= shape[d]
                 else:
                     ok = False
@@ -119,70 +132,128 @@ def _stride(shape, d):
 
 
 @njit(cache=True)
-def _sort_by_key(nbr, lo, hi, key, kbuf):
-    """Insertion sort of nbr[lo:hi] by key[nbr]: the lists are short (tens to a
-    few hundred) and come in runs already sorted, so this beats a general sort
-    and allocates nothing."""
+def _sort_pairs(keys, vals, lo, hi, kt, vt):
+    """Sort keys[lo:hi] (unique global ids) carrying vals[lo:hi] along.
+
+    Insertion sort for short runs, then a bottom-up merge (O(m log m)) with
+    the scratch arrays kt, vt: 2D lists (~60) are nearly all insertion, 3D
+    lists (~170) would cost ~m^2/4 moves by insertion alone. No allocation.
+    """
+    run = 16
+    for r0 in range(lo, hi, run):
+        r1 = min(r0 + run, hi)
+        for i in range(r0 + 1, r1):
+            kv = keys[i]
+            bv = vals[i]
+            j = i - 1
+            while j >= r0 and keys[j] > kv:
+                keys[j + 1] = keys[j]
+                vals[j + 1] = vals[j]
+                j -= 1
+            keys[j + 1] = kv
+            vals[j + 1] = bv
+    width = run
     m = hi - lo
-    for i in range(m):
-        kbuf[i] = key[nbr[lo + i]]
-    for i in range(1, m):
-        kv = kbuf[i]
-        bv = nbr[lo + i]
-        j = i - 1
-        while j >= 0 and kbuf[j] > kv:
-            kbuf[j + 1] = kbuf[j]
-            nbr[lo + j + 1] = nbr[lo + j]
-            j -= 1
-        kbuf[j + 1] = kv
-        nbr[lo + j + 1] = bv
+    while width < m:
+        for r0 in range(lo, hi, 2 * width):
+            mid = min(r0 + width, hi)
+            r1 = min(r0 + 2 * width, hi)
+            i, j, o = r0, mid, 0
+            while i < mid and j < r1:
+                if keys[i] <= keys[j]:
+                    kt[o] = keys[i]
+                    vt[o] = vals[i]
+                    i += 1
+                else:
+                    kt[o] = keys[j]
+                    vt[o] = vals[j]
+                    j += 1
+                o += 1
+            while i < mid:
+                kt[o] = keys[i]
+                vt[o] = vals[i]
+                i += 1
+                o += 1
+            while j < r1:
+                kt[o] = keys[j]
+                vt[o] = vals[j]
+                j += 1
+                o += 1
+            for q in range(o):
+                keys[r0 + q] = kt[q]
+                vals[r0 + q] = vt[q]
+        width *= 2
+
+
+@njit(inline="always", cache=True)
+def _r2(xs, t, xa, ya, za, sx, sy, sz, dim3):
+    """Squared distance of candidate slot t from (xa, ya, za) across the cell's
+    periodic shift: (x_a - x_b) - s, the arithmetic of :func:`min_image`, so the
+    lists are symmetric in (a, b) bit for bit."""
+    dx = (xa - xs[t, 0]) - sx
+    dy = (ya - xs[t, 1]) - sy
+    r2 = dx * dx + dy * dy
+    if dim3:
+        dz = (za - xs[t, 2]) - sz
+        r2 += dz * dz
+    return r2
 
 
 @njit(parallel=True, cache=True)
-def _cell_pass(x, n_owned, start, order, shape, periodic, length, r2max, fill,
+def _cell_pass(x, xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, fill,
                counts, offsets, nbr, key):
     """One pass over the cells (threads take cells): for each owned particle of a
-    cell, its candidates in the 3^dim cells around it. ``fill`` False counts them
-    into ``counts``; True writes them at ``offsets`` and sorts them by ``key``.
-    Working per cell finds the neighbour cells once per cell, not per particle."""
+    cell, its candidates in the (2 reach + 1)^dim cells around it. ``fill`` False
+    counts them into ``counts``; True writes them at ``offsets`` and sorts them
+    by ``key``. Working per cell finds the neighbour cells once per cell, not per
+    particle; ``xs``, ``ks`` are positions and keys in cell order (contiguous
+    reads in the inner loop)."""
     dim = x.shape[1]
-    nnc = 3 ** dim
+    dim3 = dim == 3
+    nnc = (2 * reach + 1) ** dim
     ncell = start.shape[0] - 1
     for c in prange(ncell):
         if start[c] == start[c + 1]:
             continue
         cells = np.empty(nnc, np.int64)
-        _neighbour_cells(c, shape, periodic, cells)
+        shift = np.empty((nnc, dim))
+        _neighbour_cells(c, shape, periodic, reach, length, cells, shift)
         cap = 0
         for k in range(nnc):
             if cells[k] >= 0:
                 cap += start[cells[k] + 1] - start[cells[k]]
-        kbuf = np.empty(cap if fill else 0, np.int64)
+        m = cap if fill else 0
+        kbuf = np.empty(m, np.int64)
+        kt = np.empty(m, np.int64)
+        vt = np.empty(m, np.int32)
         for s in range(start[c], start[c + 1]):
             a = order[s]
             if a >= n_owned:
                 continue
+            xa = xs[s, 0]
+            ya = xs[s, 1]
+            za = xs[s, 2] if dim3 else 0.0
             pos = offsets[a] if fill else 0
             cnt = 0
             for k in range(nnc):
                 cc = cells[k]
                 if cc < 0:
                     continue
+                sx = shift[k, 0]
+                sy = shift[k, 1]
+                sz = shift[k, 2] if dim3 else 0.0
                 for t in range(start[cc], start[cc + 1]):
-                    b = order[t]
-                    r2 = 0.0
-                    for d in range(dim):
-                        dx = min_image(x[a, d] - x[b, d], length[d], periodic[d])
-                        r2 += dx * dx
-                    if r2 < r2max:
+                    if _r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max:
                         if fill:
-                            nbr[pos + cnt] = b
+                            nbr[pos + cnt] = order[t]
+                            kbuf[cnt] = ks[t]
                         cnt += 1
             if fill:
                 # a fixed order (by global id) makes every sum independent of the
                 # cell layout, the thread count and the rank count: serial and
                 # parallel runs then agree bit for bit.
-                _sort_by_key(nbr, pos, pos + cnt, key, kbuf)
+                seg = nbr[pos:pos + cnt]
+                _sort_pairs(kbuf, seg, 0, cnt, kt, vt)
             else:
                 counts[a] = cnt
 
@@ -204,7 +275,8 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
         raise ValueError("more than 2^31 particles on one rank; use more ranks")
     length = np.asarray(length, float)
     periodic = np.asarray(periodic, np.bool_)
-    shape = grid_shape(length, support, periodic)
+    reach = REACH
+    shape = grid_shape(length, support, periodic, reach)
     edge = length / shape
     _, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
     counts = np.zeros(n_owned, np.int64)
@@ -212,11 +284,13 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     offsets = np.zeros(n_owned + 1, np.int64)
     key = np.arange(len(x), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
     dummy = np.empty(0, np.int32)
-    _cell_pass(x, n_owned, start, order, shape, periodic, length, r2max, False,
+    xs = np.ascontiguousarray(x[order])
+    ks = key[order]
+    _cell_pass(x, xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, False,
                counts, offsets, dummy, key)
     np.cumsum(counts, out=offsets[1:])
     nbr = np.empty(offsets[-1], np.int32)
-    _cell_pass(x, n_owned, start, order, shape, periodic, length, r2max, True,
+    _cell_pass(x, xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, True,
                counts, offsets, nbr, key)
     return offsets, nbr
 

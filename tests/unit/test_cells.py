@@ -24,5 +24,5 @@ def test_neighbours_match_brute_force(dim, periodic):
 
 def test_too_few_cells_is_an_error():
     x = np.random.default_rng(1).random((10, 2))
-    with pytest.raises(ValueError, match="at least 3"):
-        build_neighbour_list(x, 10, np.zeros(2), np.ones(2), (True, True), 0.4)
+    with pytest.raises(ValueError, match="at least 5"):
+        build_neighbour_list(x, 10, np.zeros(2), np.ones(2), (True, True), 0.45)
