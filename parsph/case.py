@@ -334,16 +334,20 @@ def apply_overrides(raw, overrides):
     return raw
 
 
-def load_case(path, overrides=()):
-    """Read a YAML case file, apply overrides, validate, derive."""
+def read_yaml(path, what="case", error=CaseError):
+    """The YAML tree of a ``what`` file; ``error`` (one message) if missing or invalid."""
     try:
         with open(path) as fh:
-            raw = yaml.safe_load(fh) or {}
+            return yaml.safe_load(fh) or {}
     except FileNotFoundError:
-        raise CaseError(f"case file {str(path)!r} not found") from None
+        raise error(f"{what} file {str(path)!r} not found") from None
     except yaml.YAMLError as exc:
-        raise CaseError(f"case file {str(path)!r} is not valid YAML: {exc}") from None
-    return build_case(apply_overrides(raw, overrides))
+        raise error(f"{what} file {str(path)!r} is not valid YAML: {exc}") from None
+
+
+def load_case(path, overrides=()):
+    """Read a YAML case file, apply overrides, validate, derive."""
+    return build_case(apply_overrides(read_yaml(path), overrides))
 
 
 def build_case(raw):

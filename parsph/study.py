@@ -27,9 +27,7 @@ import subprocess
 import sys
 import time
 
-import yaml
-
-from .case import CaseError, load_case
+from .case import CaseError, load_case, read_yaml
 
 log = logging.getLogger("parsph.study")
 
@@ -44,13 +42,7 @@ class StudyError(ValueError):
 
 def load_study(path):
     """Read and validate a study file; returns a dict with every key filled in."""
-    try:
-        with open(path) as fh:
-            raw = yaml.safe_load(fh) or {}
-    except FileNotFoundError:
-        raise StudyError(f"study file {str(path)!r} not found") from None
-    except yaml.YAMLError as exc:
-        raise StudyError(f"study file {str(path)!r} is not valid YAML: {exc}") from None
+    raw = read_yaml(path, "study", StudyError)
     if not isinstance(raw, dict):
         raise StudyError("a study file must be a mapping of keys")
     for k in raw:
