@@ -21,7 +21,8 @@ and, for the Rayleigh-Plateau scene, the paper's grid-based analysis
 
 and adds to ``summary.json``: ``breakup_time_plus`` (null without break-up),
 ``breakup_time_resolution_plus`` (the snapshot spacing around it),
-``disturbance_growth`` {t_plus, value}, ``droplets`` (at the last snapshot),
+``disturbance_growth`` {t_plus, value}, ``droplets`` (at the last snapshot) and
+``droplet_volume_over_initial`` (their volume against the initial column's),
 ``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis``; for the
 validation scenes (drop, taylor_green) ``analytic``: the measured quantity
 against its analytic value (:mod:`parsph.post.analytic`).
@@ -192,6 +193,10 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
                                   if spacing else "single snapshot")
     out["droplets"] = droplets.find_droplets(c_last, dr, L, r0)
+    # mass check: the liquid of the c >= 0.5 regions against the initial column
+    # (a strip of width 2 r0 in the 2D slice, a cylinder pi r0^2 L in 3D)
+    initial = 2 * r0 * L if dim == 2 else np.pi * r0 ** 2 * L
+    out["droplet_volume_over_initial"] = float(sum(d["volume"] for d in out["droplets"]) / initial)
 
     n = grids[0].shape[0]
     ax_c = grid.grid_axes(n, dr)

@@ -128,6 +128,7 @@ def test_parallel_post_equals_serial_post():
         assert np.allclose(g_par["value"], g_ser["value"], rtol=0, atol=1e-12)
         assert par["min_neck_over_r0_grid"] == pytest.approx(ser["min_neck_over_r0_grid"], abs=1e-12)
         assert len(par["droplets"]) == len(ser["droplets"]) >= 1
+        assert abs(ser["droplet_volume_over_initial"] - 1) < 0.05     # liquid conserved
         for a, b in zip(par["droplets"], ser["droplets"]):
             assert a["radius_over_r0"] == pytest.approx(b["radius_over_r0"], rel=1e-9)
 
