@@ -1,7 +1,12 @@
 """Break-up time and disturbance growth from colour grids of successive snapshots.
 
 * 2D (paper section 3.2): break-up is the first time the colour drops to 0.5
-  anywhere on the symmetry line of the column (y = L/2).
+  on the symmetry line of the column (y = L/2), read at the neck: the x-slices
+  where the liquid (c >= 0.5) is thinnest. In a clean run the axis minimum is
+  at the neck anyway; reading it there ignores gas trapped inside the bulge,
+  which dips the axis colour where the liquid is thickest (seen at L/h = 128,
+  epsilon = 0: a false break-up at t+ 0.68, with the neck still 0.2 r0 wide).
+  The literal "anywhere on the axis" time is reported beside it.
 * 3D: DS2005's definition, the first time the thinnest ligament's radius
   (equivalent radius of the c >= 0.5 area of the thinnest x-slice) reaches
   0.05 r0, and separately the first time c on the axis drops below 0.5.
@@ -24,6 +29,18 @@ def axis_colour_min(c):
     else:
         line = 0.25 * (c[:, lo, lo] + c[:, lo, hi] + c[:, hi, lo] + c[:, hi, hi])
     return float(line.min())
+
+
+def neck_axis_colour(c, threshold=0.5):
+    """Smallest axis colour over the x-slices with the least liquid (c >= threshold)."""
+    n = c.shape[1]
+    lo, hi = n // 2 - 1, n // 2
+    if c.ndim == 2:
+        line = 0.5 * (c[:, lo] + c[:, hi])
+    else:
+        line = 0.25 * (c[:, lo, lo] + c[:, lo, hi] + c[:, hi, lo] + c[:, hi, hi])
+    area = (c >= threshold).reshape(c.shape[0], -1).sum(axis=1)
+    return float(line[area == area.min()].min())
 
 
 def ligament_radius(c, dr, threshold=0.5):

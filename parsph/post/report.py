@@ -171,8 +171,8 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     surfaces = {}
     c_last = None
     for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader)):
-        rows.append((t_plus, breakup.axis_colour_min(c), breakup.ligament_radius(c, dr),
-                     breakup.r_max(c, dr, L)))
+        rows.append((t_plus, breakup.neck_axis_colour(c), breakup.ligament_radius(c, dr),
+                     breakup.r_max(c, dr, L), breakup.axis_colour_min(c)))
         grids.append(c if dim == 2 else c[:, :, c.shape[2] // 2])
         if dim == 3 and k in pick:
             surfaces[k] = isosurface.triangles(c, dr)
@@ -182,11 +182,14 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     lig = np.array([r[2] for r in rows])
     growth = (np.array([r[3] for r in rows]) - r0) / r0
     out = {"disturbance_growth": {"t_plus": t.tolist(), "value": growth.tolist()}}
+    anywhere = np.array([r[4] for r in rows])
     if dim == 2:
         tb = breakup.first_crossing(t, axis, 0.5)
     else:
         tb = breakup.first_crossing(t, lig, 0.05 * r0)
         out["breakup_time_plus_axis"] = breakup.first_crossing(t, axis, 0.5)
+    # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
+    out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)
     out["breakup_time_plus"] = tb
     spacing = float(np.median(np.diff(t))) if len(t) > 1 else None
     out["breakup_time_resolution_plus"] = spacing

@@ -112,6 +112,10 @@ def _rayleigh_plateau(study, rows, report, h_ratio):
         if report["dim"] == 3:
             r["breakup_time_plus_axis"] = r["summary"].get("breakup_time_plus_axis")
         r["droplets_radius_over_r0"] = [d["radius_over_r0"] for d in r["summary"].get("droplets", [])]
+        r["breakup_time_plus_axis_anywhere"] = r["summary"].get("breakup_time_plus_axis_anywhere")
+        neck = r["summary"].get("min_neck_over_r0") or {}
+        # the particles' own pinch: the first logged step with no liquid across the neck
+        r["particle_pinch_time_plus"] = neck.get("t_plus") if neck.get("value") == 0.0 else None
     known = [t for t in tb if t is not None]
     ref, order, method = (None, None, "reference: finest run")
     if study["reference"] == "richardson" and len(known) == len(tb):
@@ -141,7 +145,7 @@ def _table(rep):
     key = rep["key"].split(".")[-1]
     if rep["scene"] == "rayleigh_plateau":
         head = [key, "particles", "steps", "wall [s]", "particle-steps/s", "break-up t+",
-                "error", "growth error", "droplets r/r0"]
+                "error", "growth error", "axis anywhere t+", "particle pinch t+", "droplets r/r0"]
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in rep["rows"]:
             lines.append("| " + " | ".join([
@@ -151,8 +155,13 @@ def _table(rep):
                     f" ± {r['breakup_time_resolution_plus']:.2f}"
                     if r.get("breakup_time_resolution_plus") else ""),
                 _fmt(r["breakup_error"], ".1%"), _fmt(r["growth_error"], ".1%"),
+                _fmt(r.get("breakup_time_plus_axis_anywhere"), ".3f"),
+                _fmt(r.get("particle_pinch_time_plus"), ".3f"),
                 ", ".join(f"{x:.2f}" for x in r["droplets_radius_over_r0"]) or "-"]) + " |")
-        foot = [f"Break-up reference t+ = {_fmt(rep['breakup_reference_plus'], '.3f')}: "
+        foot = ["Break-up t+: the colour on the axis at the neck reaching 0.5 (post/breakup.py); "
+                "'axis anywhere': the literal criterion; 'particle pinch': no liquid particle "
+                "across the neck (stats.csv).",
+                f"Break-up reference t+ = {_fmt(rep['breakup_reference_plus'], '.3f')}: "
                 f"{rep['breakup_reference_method']}.",
                 f"Growth error: RMS against the {rep['growth_reference']}."]
         paper_ref = paper.BREAKUP_2D if rep["dim"] == 2 else paper.BREAKUP_3D
@@ -213,7 +222,7 @@ def _figures(study, rep):
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     for r, (t, g) in zip(rows, rep["curves"]):
-        ax.plot(t, g, label=f"{key} = {r[rep['key']]}")
+        ax.plot(t, g, label=f"{key} = {r['value']}")
     ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)", title="disturbance growth (Fig. 8)")
     ax.legend(fontsize=8)
     fig.tight_layout()

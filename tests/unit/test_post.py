@@ -110,3 +110,18 @@ def test_isosurface_area_of_a_sphere_also_across_the_periodic_corner():
         c = 0.5 * (1 - np.tanh((r - R) / (1.5 * dr)))
         area = surface_area(triangles(c, dr))
         assert abs(area / (4 * math.pi * R * R) - 1) < 0.01
+
+
+def test_axis_criterion_reads_the_neck_not_gas_trapped_in_the_bulge():
+    """A gas bubble on the axis inside the bulge is not a break-up; a pinched neck is."""
+    n = 128
+    g = (np.arange(n) + 0.5) / n
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    half = 0.1 + 0.05 * np.cos(2 * np.pi * (X - 0.5))          # bulge at x = 0.5, neck at 0
+    c = (np.abs(Y - 0.5) < half).astype(float)
+    c[(X - 0.5) ** 2 + (Y - 0.5) ** 2 < 0.02 ** 2] = 0.0       # trapped gas in the bulge
+    assert breakup.axis_colour_min(c) == 0.0                   # the literal criterion fires
+    assert breakup.neck_axis_colour(c) == 1.0                  # the neck is intact
+    pinched = c.copy()
+    pinched[np.abs(X - g[0]) < 1e-9] = 0.0                      # cut the neck at x = 0
+    assert breakup.neck_axis_colour(pinched) == 0.0
