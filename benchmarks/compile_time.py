@@ -2,9 +2,10 @@
 
     python benchmarks/compile_time.py
 
-Runs the first force evaluation of a tiny 2D and 3D case in fresh processes,
-once with an empty NUMBA_CACHE_DIR and once more with it filled, and merges
-the seconds into benchmarks/results.json.
+Runs the first force evaluation of a small 2D and 3D case in fresh processes,
+once with an empty NUMBA_CACHE_DIR and once more with it filled; the compile
+(or cache-load) time is the first evaluation minus a second, identical one.
+Merges the seconds, and the whole process times, into benchmarks/results.json.
 """
 import json
 import os
@@ -19,29 +20,39 @@ from mpi4py import MPI
 from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
 from parsph.simulation import Simulation
-for dim, hd, L in ((2, 2.0, 16), (3, 1.5625, 32)):
+compile_s = 0.0
+for dim, hd, L in ((2, 2.0, 24), (3, 1.5625, 32)):
     case = build_case({"scene": "rayleigh_plateau", "dim": dim,
                        "resolution": {"L_over_h": L, "h_over_dr": hd}, "flow": {"epsilon": 0.5}})
     sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+    t1 = time.perf_counter()
     sim.forces()
-print(time.perf_counter() - t0)
+    t2 = time.perf_counter()
+    sim.force_rebuild = True          # the same work again, now compiled
+    sim.forces()
+    compile_s += (t2 - t1) - (time.perf_counter() - t2)
+print(time.perf_counter() - t0, compile_s)
 """
 
 
 def first_call_seconds(cache):
     env = {**os.environ, "NUMBA_CACHE_DIR": cache}
     out = subprocess.run([sys.executable, "-c", SNIPPET], env=env, capture_output=True, text=True, check=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    total, compile_s = map(float, out.stdout.strip().splitlines()[-1].split())
+    return total, compile_s
 
 
 def main():
     with tempfile.TemporaryDirectory() as cache:
-        cold = first_call_seconds(cache)
-        warm = first_call_seconds(cache)
-    print(f"first force evaluation, 2D + 3D: cold cache {cold:.1f} s, warm cache {warm:.1f} s")
+        cold, cold_c = first_call_seconds(cache)
+        warm, warm_c = first_call_seconds(cache)
+    print(f"compile (first force evaluation minus a second one), 2D + 3D: cold cache "
+          f"{cold_c:.1f} s, warm cache {warm_c:.1f} s; whole process incl. imports and set-up: "
+          f"{cold:.1f} s / {warm:.1f} s")
     path = os.path.join(os.path.dirname(__file__), "results.json")
     db = json.load(open(path)) if os.path.exists(path) else {}
-    db["compile_seconds"] = {"cold": cold, "warm": warm}
+    db["compile_seconds"] = {"cold": cold_c, "warm": warm_c,
+                             "process_cold": cold, "process_warm": warm}
     with open(path, "w") as fh:
         json.dump(db, fh, indent=2)
 
