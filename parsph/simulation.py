@@ -119,7 +119,7 @@ class Simulation:
         n = p.n_owned
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
         drift(p.x[:n], p.v[:n], dt)      # wrapped into the box at the next rebuild
-        # the largest displacement since the last neighbour build (global)
+        # the two largest displacements since the last neighbour build (global)
         top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n], p.x_build)))
         self.travel = float(top[-1] + top[-2])
         self.timers["update"] += time.perf_counter() - t0

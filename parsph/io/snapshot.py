@@ -97,10 +97,7 @@ def write_snapshot(path, comm, fields, attrs, compression=None):
 
 def read_snapshot(path):
     """(fields dict, attrs dict) of a snapshot, read whole (serial)."""
-    with h5py.File(path, "r") as fh:
-        fields = {k: fh["particles"][k][()] for k in fh["particles"]}
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in fh.attrs.items()}
-    return fields, attrs
+    return read_snapshot_rows(path, None)
 
 
 def list_snapshots(run_dir):
@@ -111,7 +108,7 @@ def list_snapshots(run_dir):
 
 
 def read_snapshot_rows(path, names, part=0, parts=1):
-    """(fields, attrs) with this part's equal share of the rows of ``names``.
+    """(fields, attrs) with this part's equal share of the rows of ``names`` (None: all).
 
     Every rank of a parallel ``post`` opens the file read-only and reads its
     own contiguous rows: no collective needed, and the rows of all parts
@@ -120,7 +117,7 @@ def read_snapshot_rows(path, names, part=0, parts=1):
     with h5py.File(path, "r") as fh:
         n = fh["particles"]["x"].shape[0]
         lo, hi = n * part // parts, n * (part + 1) // parts
-        fields = {k: fh["particles"][k][lo:hi] for k in names}
+        fields = {k: fh["particles"][k][lo:hi] for k in (fh["particles"] if names is None else names)}
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in fh.attrs.items()}
     return fields, attrs
 

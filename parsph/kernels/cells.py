@@ -200,15 +200,15 @@ def _r2(xs, t, xa, ya, za, sx, sy, sz, dim3):
 
 
 @njit(parallel=True, cache=True)
-def _cell_pass(x, xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, fill,
-               counts, offsets, nbr, key):
+def _cell_pass(xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, fill,
+               counts, offsets, nbr):
     """One pass over the cells (threads take cells): for each owned particle of a
     cell, its candidates in the (2 reach + 1)^dim cells around it. ``fill`` False
     counts them into ``counts``; True writes them at ``offsets`` and sorts them
-    by ``key``. Working per cell finds the neighbour cells once per cell, not per
+    by their keys ``ks``. Working per cell finds the neighbour cells once per cell, not per
     particle; ``xs``, ``ks`` are positions and keys in cell order (contiguous
     reads in the inner loop)."""
-    dim = x.shape[1]
+    dim = xs.shape[1]
     dim3 = dim == 3
     nnc = (2 * reach + 1) ** dim
     ncell = start.shape[0] - 1
@@ -286,12 +286,12 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     dummy = np.empty(0, np.int32)
     xs = np.ascontiguousarray(x[order])
     ks = key[order]
-    _cell_pass(x, xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, False,
-               counts, offsets, dummy, key)
+    _cell_pass(xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, False,
+               counts, offsets, dummy)
     np.cumsum(counts, out=offsets[1:])
     nbr = np.empty(offsets[-1], np.int32)
-    _cell_pass(x, xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, True,
-               counts, offsets, nbr, key)
+    _cell_pass(xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, True,
+               counts, offsets, nbr)
     return offsets, nbr
 
 

@@ -41,42 +41,43 @@ def _separation(x, a, b, length, periodic, dim3):
 # ('reassoc') sum would split differently and lose bitwise restarts.
 
 
+@njit(parallel=True, cache=True)
+def neighbour_list_flags(phase, n_owned, offsets, nbr, n_liquid, ghost_nb):
+    """Properties of a neighbour list, computed once per build (not per step):
+    the number of liquid particles in each list, ``n_liquid`` (stage 2 skips
+    particles with none), and whether it holds a ghost, ``ghost_nb`` (stage 3
+    must then always run)."""
+    for a in prange(n_owned):
+        nl = 0
+        ng = 0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            nl += phase[b]
+            ng += b >= n_owned
+        n_liquid[a] = nl
+        ghost_nb[a] = ng > 0
+
+
 @lru_cache(maxsize=None)
 def make_density(dim):
     """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12.
 
     Also the per-particle factors of the momentum terms, it2 = 1/theta^2 and
     pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loop of stage 5 reads
-    them instead of dividing per pair; the number of liquid particles in the
-    list, ``n_liquid`` (stage 2 skips particles with none), and whether the
-    list holds a ghost, ``ghost_nb`` (stage 3 must then always run).
+    them instead of dividing per pair.
     """
     dim3 = dim == 3
 
-    @njit(inline="always", cache=True)
-    def _theta(x, phase, n_owned, a, k0, k1, nbr, length, periodic, inv_h, c_norm):
-        s = 0.0
-        nl = 0
-        ng = 0
-        for k in range(k0, k1):
-            b = nbr[k]
-            _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
-            s += number_density_pair(wf_of_r2(r2, inv_h, c_norm)[0])
-            nl += phase[b]
-            ng += b >= n_owned
-        return s, nl, ng
-
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
-                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt, n_liquid,
-                    ghost_nb):
+                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt):
         for a in prange(n_owned):
-            s, nl, ng = _theta(x, phase, n_owned, a, offsets[a], offsets[a + 1], nbr, length,
-                               periodic, inv_h, c_norm)
+            s = 0.0
+            for k in range(offsets[a], offsets[a + 1]):
+                _, _, _, r2 = _separation(x, a, nbr[k], length, periodic, dim3)
+                s += number_density_pair(w_of_r2(r2, inv_h, c_norm))
             ph = phase[a]
             theta[a] = s
-            n_liquid[a] = nl
-            ghost_nb[a] = ng > 0
             rho[a] = mass[ph] * s
             p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
             it2[a] = 1.0 / (s * s)

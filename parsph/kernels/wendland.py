@@ -25,39 +25,29 @@ def normalisation(dim, h):
 
 
 @njit(inline="always", cache=True)
-def w_of_r2(r2, inv_h, c_norm):
-    """W at squared distance r2 (0 beyond the support 2h)."""
-    q = math.sqrt(r2) * inv_h
-    if q >= 2.0:
-        return 0.0
-    t = 1.0 - 0.5 * q
-    t2 = t * t
-    return c_norm * t2 * t2 * (2.0 * q + 1.0)
-
-
-@njit(inline="always", cache=True)
-def f_of_r2(r2, inv_h, c_norm):
-    """F(r) with grad_a W_ab = F(r) (r_a - r_b); 0 beyond the support."""
-    q = math.sqrt(r2) * inv_h
-    if q >= 2.0:
-        return 0.0
-    t = 1.0 - 0.5 * q
-    return -5.0 * c_norm * t * t * t * inv_h * inv_h
-
-
-@njit(inline="always", cache=True)
 def wf_of_r2(r2, inv_h, c_norm):
     """(W, F) at squared distance r2 from one square root.
 
     Branch-free: beyond the support t = max(1 - q/2, 0) = 0 gives W = F = 0, so
     pair loops need no test (a mispredicted branch costs more than the
-    arithmetic); inside it is the arithmetic of :func:`w_of_r2` and
-    :func:`f_of_r2`, so results agree with them bit for bit.
+    arithmetic).
     """
     q = math.sqrt(r2) * inv_h
     t = max(1.0 - 0.5 * q, 0.0)
     t2 = t * t
     return c_norm * t2 * t2 * (2.0 * q + 1.0), -5.0 * c_norm * t * t * t * inv_h * inv_h
+
+
+@njit(inline="always", cache=True)
+def w_of_r2(r2, inv_h, c_norm):
+    """W at squared distance r2 (0 beyond the support 2h)."""
+    return wf_of_r2(r2, inv_h, c_norm)[0]
+
+
+@njit(inline="always", cache=True)
+def f_of_r2(r2, inv_h, c_norm):
+    """F(r) with grad_a W_ab = F(r) (r_a - r_b); 0 beyond the support."""
+    return wf_of_r2(r2, inv_h, c_norm)[1]
 
 
 @njit(cache=True)

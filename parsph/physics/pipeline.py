@@ -60,6 +60,7 @@ class Pipeline:
         self.b_coeff = np.array([d.B, d.B])
         self.mu_ab = harmonic_viscosity([d.mu_g, d.mu_l])
         self.m_total = None             # global mass, for the CSF net-force correction
+        self._flagged = None            # the neighbour list that parts.n_liquid/ghost_nb describe
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
@@ -102,9 +103,12 @@ class Pipeline:
         h_args = (self.inv_h, self.c_norm)
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
-                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt, parts.n_liquid,
-                      parts.ghost_nb)
+                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt)
         if self.surface_tension:
+            if self._flagged is not idx:        # a new list: its flags, once per build
+                pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
+                                               parts.ghost_nb)
+                self._flagged = idx
             refresh(["theta", "it2", "pt"])
             self._colour(parts.x, parts.phase, parts.theta, parts.n_liquid, n, off, idx,
                          length, periodic, *h_args, parts.color, parts.band)

@@ -20,27 +20,25 @@ reported with it.
 import numpy as np
 
 
-def axis_colour_min(c):
-    """Smallest colour on the column's axis (y = L/2 (, z = L/2)) of a grid."""
+def axis_line(c):
+    """Colour along the column's axis (y = L/2 (, z = L/2)): the mean of the
+    nodes beside it, one value per x-slice."""
     n = c.shape[1]
     lo, hi = n // 2 - 1, n // 2          # the two rows of nodes beside the axis
     if c.ndim == 2:
-        line = 0.5 * (c[:, lo] + c[:, hi])
-    else:
-        line = 0.25 * (c[:, lo, lo] + c[:, lo, hi] + c[:, hi, lo] + c[:, hi, hi])
-    return float(line.min())
+        return 0.5 * (c[:, lo] + c[:, hi])
+    return 0.25 * (c[:, lo, lo] + c[:, lo, hi] + c[:, hi, lo] + c[:, hi, hi])
+
+
+def axis_colour_min(c):
+    """Smallest colour on the column's axis of a grid."""
+    return float(axis_line(c).min())
 
 
 def neck_axis_colour(c, threshold=0.5):
     """Smallest axis colour over the x-slices with the least liquid (c >= threshold)."""
-    n = c.shape[1]
-    lo, hi = n // 2 - 1, n // 2
-    if c.ndim == 2:
-        line = 0.5 * (c[:, lo] + c[:, hi])
-    else:
-        line = 0.25 * (c[:, lo, lo] + c[:, lo, hi] + c[:, hi, lo] + c[:, hi, hi])
     area = (c >= threshold).reshape(c.shape[0], -1).sum(axis=1)
-    return float(line[area == area.min()].min())
+    return float(axis_line(c)[area == area.min()].min())
 
 
 def ligament_radius(c, dr, threshold=0.5):

@@ -238,7 +238,7 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
         k = int(np.searchsorted(t, tb))
         k = min(k, len(grids) - 1)
         g = grids[k]
-        line = 0.5 * (g[:, n // 2 - 1] + g[:, n // 2])
+        line = breakup.axis_line(g)
         fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
         axs[0].contour(ax_c, ax_c, g.T, levels=[0.5], colors="k")
         axs[0].set_aspect("equal")
