@@ -35,10 +35,17 @@ def _separation(x, a, b, length, periodic, dim3):
     return dx, dy, dz, dx * dx + dy * dy + dz * dz
 
 
-# No fastmath: sums run in list order. A restart rebuilds the Verlet list at
-# once, so its candidates between 2h and 2h + skin differ from the
-# uninterrupted run's; in list order they add exact zeros, while a vectorised
-# ('reassoc') sum would split differently and lose bitwise restarts.
+# Two kinds of list. The Verlet list holds the candidates within 2h + skin; a
+# restart rebuilds it at once, so its candidates beyond 2h differ from the
+# uninterrupted run's. Stage 1 sums over it in list order with no fastmath, so
+# those candidates add exact zeros, and it writes the support list: the
+# candidates with W > 0 now, in the same (id) order. That list is a function of
+# the positions alone, the same after a restart and on any rank count, so
+# stages 3-5 sum over it with vectorised ('reassoc') reductions and stay bit for
+# bit reproducible (a vectorised sum over the Verlet list would split its terms
+# differently after a restart). Stage 2 scatters band flags, which does not
+# vectorise; it runs over the support list in order.
+_VEC = {"reassoc", "contract"}
 
 
 @njit(parallel=True, cache=True)
@@ -60,22 +67,34 @@ def neighbour_list_flags(phase, n_owned, offsets, nbr, n_liquid, ghost_nb):
 
 @lru_cache(maxsize=None)
 def make_density(dim):
-    """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12.
+    """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12, and the support list.
 
     Also the per-particle factors of the momentum terms, it2 = 1/theta^2 and
     pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loop of stage 5 reads
     them instead of dividing per pair.
+
+    The pass runs over the Verlet list, in list order and with no fastmath
+    (candidates beyond 2h add exact zeros), and writes the support list: the
+    candidates b with W_ab > 0, to ``snbr[offsets[a]:offsets[a] + n_sup[a]]``
+    in the same order. See the module comment for why stages 2-5 use it.
     """
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
-                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt):
+                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt, snbr, n_sup):
         for a in prange(n_owned):
             s = 0.0
+            j = offsets[a]
             for k in range(offsets[a], offsets[a + 1]):
-                _, _, _, r2 = _separation(x, a, nbr[k], length, periodic, dim3)
-                s += number_density_pair(w_of_r2(r2, inv_h, c_norm))
+                b = nbr[k]
+                _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
+                w = w_of_r2(r2, inv_h, c_norm)
+                s += number_density_pair(w)
+                if w > 0.0:
+                    snbr[j] = b
+                    j += 1
+            n_sup[a] = j - offsets[a]
             ph = phase[a]
             theta[a] = s
             rho[a] = mass[ph] * s
@@ -101,14 +120,14 @@ def make_colour(dim):
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
-    def smoothed_colour(x, phase, theta, n_liquid, n_owned, offsets, nbr, length, periodic,
-                        inv_h, c_norm, color, band):
+    def smoothed_colour(x, phase, theta, n_liquid, n_owned, offsets, nbr, n_sup, length,
+                        periodic, inv_h, c_norm, color, band):
         band[:n_owned] = False
         for a in prange(n_owned):
             s = 0.0
             if n_liquid[a] > 0:
                 band[a] = True
-                for k in range(offsets[a], offsets[a + 1]):
+                for k in range(offsets[a], offsets[a] + n_sup[a]):
                     b = nbr[k]
                     if b < n_owned:
                         band[b] = True
@@ -130,16 +149,16 @@ def make_normals(dim):
     """
     dim3 = dim == 3
 
-    @njit(parallel=True, cache=True)
-    def interface_normals(x, color, theta, band, ghost_nb, n_owned, offsets, nbr, length,
-                          periodic, inv_h, c_norm, threshold, normal, nhat, mask):
+    @njit(parallel=True, cache=True, fastmath=_VEC)
+    def interface_normals(x, color, theta, band, ghost_nb, n_owned, offsets, nbr, n_sup,
+                          length, periodic, inv_h, c_norm, threshold, normal, nhat, mask):
         for a in prange(n_owned):
             nx = 0.0
             ny = 0.0
             nz = 0.0
             ca = color[a]
             if band[a] or ghost_nb[a]:
-                for k in range(offsets[a], offsets[a + 1]):
+                for k in range(offsets[a], offsets[a] + n_sup[a]):
                     b = nbr[k]
                     dc = color[b] - ca
                     if dc == 0.0:
@@ -201,9 +220,9 @@ def make_accelerations(dim, viscous, surface_tension, interface):
     use_st = bool(surface_tension)
     use_iface = bool(interface)
 
-    @njit(parallel=True, cache=True)
+    @njit(parallel=True, cache=True, fastmath=_VEC)
     def accelerations(x, v, theta, it2, pt, rho, phase, normal, nhat, mask,
-                      n_owned, offsets, nbr, length, periodic, inv_h, c_norm, eta2,
+                      n_owned, offsets, nbr, n_sup, length, periodic, inv_h, c_norm, eta2,
                       mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
         for a in prange(n_owned):
             ax = 0.0
@@ -215,10 +234,9 @@ def make_accelerations(dim, viscous, surface_tension, interface):
             pta = pt[a]
             pha = phase[a]
             curv = use_st and mask[a]
-            for k in range(offsets[a], offsets[a + 1]):
+            for k in range(offsets[a], offsets[a] + n_sup[a]):
                 b = nbr[k]
                 dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                # no skip beyond the support: W = F = 0 there adds exact zeros
                 wab, fab = wf_of_r2(r2, inv_h, c_norm)
                 itb2 = it2[b]
                 coef = pressure_pair(pta, pt[b], fab)

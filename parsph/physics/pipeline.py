@@ -61,6 +61,7 @@ class Pipeline:
         self.mu_ab = harmonic_viscosity([d.mu_g, d.mu_l])
         self.m_total = None             # global mass, for the CSF net-force correction
         self._flagged = None            # the neighbour list that parts.n_liquid/ghost_nb describe
+        self._support = (None, None, None)  # (Verlet list, snbr, n_sup): stage 1's support list
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
@@ -101,26 +102,29 @@ class Pipeline:
         length, periodic = box
         n = parts.n_owned
         h_args = (self.inv_h, self.c_norm)
+        if self._support[0] is not idx or len(self._support[2]) != n:
+            self._support = (idx, np.empty_like(idx), np.empty(n, np.int32))
+        _, snbr, n_sup = self._support
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
-                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt)
+                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt, snbr, n_sup)
         if self.surface_tension:
             if self._flagged is not idx:        # a new list: its flags, once per build
                 pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
                                                parts.ghost_nb)
                 self._flagged = idx
             refresh(["theta", "it2", "pt"])
-            self._colour(parts.x, parts.phase, parts.theta, parts.n_liquid, n, off, idx,
+            self._colour(parts.x, parts.phase, parts.theta, parts.n_liquid, n, off, snbr, n_sup,
                          length, periodic, *h_args, parts.color, parts.band)
             refresh(["color"])
             self._normals(parts.x, parts.color, parts.theta, parts.band, parts.ghost_nb, n, off,
-                          idx, length, periodic, *h_args, self.threshold, parts.normal,
+                          snbr, n_sup, length, periodic, *h_args, self.threshold, parts.normal,
                           parts.nhat, parts.mask)
             refresh(["nhat", "mask"])
         else:
             refresh(["it2", "pt"])
         self._accel(parts.x, parts.v, parts.theta, parts.it2, parts.pt, parts.rho, parts.phase,
-                    parts.normal, parts.nhat, parts.mask, n, off, idx, length, periodic,
+                    parts.normal, parts.nhat, parts.mask, n, off, snbr, n_sup, length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
                     parts.kappa, parts.acc, parts.acc_st)
         if self.surface_tension:
