@@ -10,8 +10,10 @@ import numpy as np
 CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64,
            "phase": np.int8, "id": np.int64, "x_build": np.float64}
 # fields recomputed every step by the stages
-# (it2 = 1/theta^2 and pt = p/theta^2: per-particle factors of eqs. 2.9, 2.10, 2.20)
-STAGE = {"theta": np.float64, "rho": np.float64, "p": np.float64, "it2": np.float64,
+# (vol = 1/theta, it2 = 1/theta^2 and pt = p/theta^2: per-particle factors of
+# eqs. 2.9, 2.10, 2.16-2.18, 2.20, so that pair loops multiply instead of divide)
+STAGE = {"theta": np.float64, "vol": np.float64, "rho": np.float64, "p": np.float64,
+         "it2": np.float64,
          "pt": np.float64, "n_liquid": np.int32, "ghost_nb": np.bool_, "band": np.bool_,
          "color": np.float64,
          "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64, "acc_st": np.float64}

@@ -69,8 +69,8 @@ def neighbour_list_flags(phase, n_owned, offsets, nbr, n_liquid, ghost_nb):
 def make_density(dim):
     """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12, and the support list.
 
-    Also the per-particle factors of the momentum terms, it2 = 1/theta^2 and
-    pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loop of stage 5 reads
+    Also the per-particle factors vol = 1/theta (eqs. 2.16-2.18), it2 =
+    1/theta^2 and pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loops read
     them instead of dividing per pair.
 
     The pass runs over the Verlet list, in list order and with no fastmath
@@ -82,7 +82,8 @@ def make_density(dim):
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
-                    mass, rho0, b_coeff, gamma, p_back, theta, rho, p, it2, pt, snbr, n_sup):
+                    mass, rho0, b_coeff, gamma, p_back, theta, vol, rho, p, it2, pt, snbr,
+                    n_sup):
         for a in prange(n_owned):
             s = 0.0
             j = offsets[a]
@@ -97,6 +98,7 @@ def make_density(dim):
             n_sup[a] = j - offsets[a]
             ph = phase[a]
             theta[a] = s
+            vol[a] = 1.0 / s
             rho[a] = mass[ph] * s
             p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
             it2[a] = 1.0 / (s * s)
@@ -120,7 +122,7 @@ def make_colour(dim):
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
-    def smoothed_colour(x, phase, theta, n_liquid, n_owned, offsets, nbr, n_sup, length,
+    def smoothed_colour(x, phase, vol, n_liquid, n_owned, offsets, nbr, n_sup, length,
                         periodic, inv_h, c_norm, color, band):
         band[:n_owned] = False
         for a in prange(n_owned):
@@ -134,7 +136,7 @@ def make_colour(dim):
                     if phase[b] == 0:
                         continue
                     _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
-                    s += w_of_r2(r2, inv_h, c_norm) / theta[b]
+                    s += w_of_r2(r2, inv_h, c_norm) * vol[b]
             color[a] = s
 
     return smoothed_colour
@@ -150,7 +152,7 @@ def make_normals(dim):
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
-    def interface_normals(x, color, theta, band, ghost_nb, n_owned, offsets, nbr, n_sup,
+    def interface_normals(x, color, vol, band, ghost_nb, n_owned, offsets, nbr, n_sup,
                           length, periodic, inv_h, c_norm, threshold, normal, nhat, mask):
         for a in prange(n_owned):
             nx = 0.0
@@ -164,7 +166,7 @@ def make_normals(dim):
                     if dc == 0.0:
                         continue
                     dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                    coef = dc * f_of_r2(r2, inv_h, c_norm) / theta[b]
+                    coef = dc * f_of_r2(r2, inv_h, c_norm) * vol[b]
                     nx += coef * dx
                     ny += coef * dy
                     nz += coef * dz
@@ -185,9 +187,9 @@ def make_normals(dim):
 
 
 @njit(inline="always", cache=True)
-def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, theta, dim3):
+def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, vol, dim3):
     """One neighbour's terms of eq. 2.18: ((n^_b - n^_a) . r_ab F / theta_b, W / theta_b)."""
-    vb = 1.0 / theta[b]
+    vb = vol[b]
     dot = (nhat[b, 0] - nhat[a, 0]) * dx + (nhat[b, 1] - nhat[a, 1]) * dy
     if dim3:
         dot += (nhat[b, 2] - nhat[a, 2]) * dz
@@ -221,7 +223,7 @@ def make_accelerations(dim, viscous, surface_tension, interface):
     use_iface = bool(interface)
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
-    def accelerations(x, v, theta, it2, pt, rho, phase, normal, nhat, mask,
+    def accelerations(x, v, vol, it2, pt, rho, phase, normal, nhat, mask,
                       n_owned, offsets, nbr, n_sup, length, periodic, inv_h, c_norm, eta2,
                       mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
         for a in prange(n_owned):
@@ -254,7 +256,7 @@ def make_accelerations(dim, viscous, surface_tension, interface):
                         az += cv * (v[a, 2] - v[b, 2])
                 if curv:
                     if mask[b]:
-                        dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, theta, dim3)
+                        dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, vol, dim3)
                         div += dd
                         wsum += ww
             inv_m = 1.0 / mass[pha]

@@ -3,7 +3,7 @@
 | stage | computes                            | ghosts need     |
 |-------|-------------------------------------|-----------------|
 | 1     | theta, rho, p (2.11, 2.12)          | x               |
-| 2     | smoothed colour (2.17)              | theta           |
+| 2     | smoothed colour (2.17)              | 1/theta         |
 | 3     | n, n^, mask (2.16)                  | colour          |
 | 4+5   | curvature (2.18) and du/dt (2.9,    | n^, mask, v,    |
 |       | 2.10, 2.19, 2.20) in one pass       | p/theta^2, 1/theta^2 |
@@ -107,23 +107,24 @@ class Pipeline:
         _, snbr, n_sup = self._support
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
-                      parts.theta, parts.rho, parts.p, parts.it2, parts.pt, snbr, n_sup)
+                      parts.theta, parts.vol, parts.rho, parts.p, parts.it2, parts.pt, snbr,
+                      n_sup)
         if self.surface_tension:
             if self._flagged is not idx:        # a new list: its flags, once per build
                 pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
                                                parts.ghost_nb)
                 self._flagged = idx
-            refresh(["theta", "it2", "pt"])
-            self._colour(parts.x, parts.phase, parts.theta, parts.n_liquid, n, off, snbr, n_sup,
+            refresh(["vol", "it2", "pt"])
+            self._colour(parts.x, parts.phase, parts.vol, parts.n_liquid, n, off, snbr, n_sup,
                          length, periodic, *h_args, parts.color, parts.band)
             refresh(["color"])
-            self._normals(parts.x, parts.color, parts.theta, parts.band, parts.ghost_nb, n, off,
+            self._normals(parts.x, parts.color, parts.vol, parts.band, parts.ghost_nb, n, off,
                           snbr, n_sup, length, periodic, *h_args, self.threshold, parts.normal,
                           parts.nhat, parts.mask)
             refresh(["nhat", "mask"])
         else:
             refresh(["it2", "pt"])
-        self._accel(parts.x, parts.v, parts.theta, parts.it2, parts.pt, parts.rho, parts.phase,
+        self._accel(parts.x, parts.v, parts.vol, parts.it2, parts.pt, parts.rho, parts.phase,
                     parts.normal, parts.nhat, parts.mask, n, off, snbr, n_sup, length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
                     parts.kappa, parts.acc, parts.acc_st)
