@@ -27,9 +27,13 @@ from .physics.eos import gas_sound_speed, sound_speed_rule
 SCENES = ("rayleigh_plateau", "drop", "taylor_green")
 OUTPUT_FIELDS = ("x", "v", "rho", "p", "phase", "id", "color")
 REQUIRED = object()
-# Verlet skin of the neighbour lists in units of h: 0.15 h adds ~16 % (2D) /
-# ~24 % (3D) candidate pairs and lets a list serve a few tens of steps
-SKIN_OVER_H = 0.15
+# Verlet skin of the neighbour lists in units of h. 0.3 h adds ~33 % (2D) /
+# ~48 % (3D) candidates, which only the neighbour build and the density pass
+# visit (the other stages use the support list). Fast gas particles (spurious
+# currents of ~10 u0) trigger the rebuilds: from a 3D L/h = 32 checkpoint at
+# t+ = 2.65, 60 steps took 21 builds and 37 s at 0.15 h, 11 builds and 28 s at 0.3 h,
+# 8 builds and 27 s at 0.45 h (2 ranks); 2D gains 4-6 %.
+SKIN_OVER_H = 0.3
 
 
 class CaseError(ValueError):

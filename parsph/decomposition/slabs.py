@@ -22,6 +22,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
+from ..kernels.cells import cell_order
 from . import balance, halo, migration
 
 log = logging.getLogger("parsph.decomposition")
@@ -92,7 +93,11 @@ class Slabs:
         return np.clip(np.searchsorted(self.bounds, x0, side="right") - 1, 0, self.size - 1)
 
     def rebuild(self, parts, wrap=True):
-        """At a neighbour-list rebuild: wrap, rebalance if needed, migrate, new ghosts.
+        """At a neighbour-list rebuild: wrap, rebalance if needed, migrate, sort, new ghosts.
+
+        The owned particles are put in cell order (:func:`parsph.kernels.cells.cell_order`)
+        for memory locality; sums run in neighbour-id order, so results do not
+        depend on the local order.
 
         ``wrap=False`` (the first build after a restart) leaves positions as they
         are, so that a restarted run repeats the uninterrupted one bit for bit.
@@ -109,6 +114,8 @@ class Slabs:
                      100 * self.imbalance, 100 * self.imbalance_threshold)
             self.bounds = new
         migration.migrate(self.comm, parts, self.owner_of(parts.x[:, 0]))
+        lo, length, _ = self.search_box()
+        parts.keep(cell_order(parts.x, lo, length, self.halo))
         self.plan = halo.select(parts, self.x_lo, self.x_hi, self.halo, self.L,
                                 self.rank, self.size)
         halo.exchange(self.comm, parts, self.plan, self.left, self.right)

@@ -72,6 +72,18 @@ def bin_particles(x, lo, cell_edge, shape):
     return cell_of, start, order
 
 
+def cell_order(x, lo, length, edge):
+    """Permutation that puts particles ``x`` in row-major order of cells of about
+    ``edge`` over the box [lo, lo + length) (stable within a cell).
+
+    Applied to the owned particles at every neighbour-list rebuild: particles
+    that are close in space are then close in memory, so the pair loops'
+    gathers stay in cache as the flow mixes the initial lattice order.
+    """
+    shape = np.maximum((np.asarray(length) / edge).astype(np.int64), 1)
+    return bin_particles(x, np.asarray(lo, np.float64), np.asarray(length) / shape, shape)[2]
+
+
 @njit(inline="always", cache=True)
 def min_image(dx, length, periodic):
     """Minimum-image separation along one axis.
