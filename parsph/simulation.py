@@ -319,10 +319,13 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                 extra = f"  imbalance {100 * s.imbalance:.1f} %" if s.size > 1 else ""
                 log.info("step %d  t+ %.4f  dt %.3g (%s)  %.3g particle-steps/s  ETA %s%s",
                          sim.step, sim.t / d.t_c, sim.dt, sim.dt_limit, rate, _hms(eta), extra)
+        stepped = sim.step > steps0 or restart_path is None
         if sim.step >= max_steps and sim.t < t_end * (1 - 1e-12):
-            log.info("stopped at time.max_steps = %d (t+ %.4f)", max_steps, sim.t / d.t_c)
-            log_stats()
-        if ck.at_end:
+            log.info("stopped at time.max_steps = %d (t+ %.4f)%s", max_steps, sim.t / d.t_c,
+                     "" if stepped else "; the checkpoint was already there, nothing to do")
+            if stepped:         # a restart that takes no step has no forces to report
+                log_stats()
+        if ck.at_end and stepped:
             save_checkpoint()
     except RunFailed as exc:
         # decided on globally reduced stats: every rank is here, collectives are safe

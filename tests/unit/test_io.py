@@ -59,6 +59,14 @@ def test_restart_repeats_uninterrupted_run_on_one_rank(tmp_path):
         assert np.array_equal(a[k], b[k])
 
 
+def test_restart_at_or_past_max_steps_takes_no_step_and_does_not_fail(tmp_path):
+    _run(tmp_path / "r", 40)
+    before = checkpoint.list_checkpoints(str(tmp_path / "r"))
+    summary = _run(tmp_path / "r", 30, restart="latest")
+    assert summary["status"] == "completed" and summary["steps"] == 40
+    assert checkpoint.list_checkpoints(str(tmp_path / "r")) == before
+
+
 def test_stats_resume_drops_rows_after_the_checkpoint(tmp_path):
     """A restart from step 20 keeps rows <= 20 and continues the wall clock from there."""
     from parsph.io.rundir import StatsWriter
