@@ -9,6 +9,12 @@ interactions per second (candidate pairs of the Verlet list times the five
 pair loops), the time per stage, the halo-exchange share, and peak memory per
 particle. Rank 0 merges the figures into benchmarks/results.json together with
 the machine and the library versions. Medians over repeats: the machine is shared.
+
+These cases start from the initial lattice, so their few steps rarely rebuild
+the neighbour lists. ``--checkpoint FILE`` times a developed flow instead: it
+continues a run from one of its checkpoints (e.g. the 3D L/h = 32 run at
+t+ ~ 2.6, where fast gas particles force a rebuild every few steps) for
+``--steps`` steps, and records it under the checkpoint's name.
 """
 import argparse
 import json
@@ -22,8 +28,11 @@ import time
 import numpy as np
 from mpi4py import MPI
 
+import yaml
+
 from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
+from parsph.io import checkpoint
 from parsph.simulation import Simulation
 
 CASES = {
@@ -35,11 +44,17 @@ CASES = {
 }
 
 
-def bench_case(name, spec, comm, repeats):
-    raw = {"scene": "rayleigh_plateau", "dim": spec["dim"], "resolution": spec["resolution"],
-           "flow": {"epsilon": 0.5}}
-    case = build_case(raw)
-    sim = Simulation(case, Slabs(comm, case))
+def bench_case(name, spec, comm, repeats, ckpt=None):
+    if ckpt is None:
+        raw = {"scene": "rayleigh_plateau", "dim": spec["dim"], "resolution": spec["resolution"],
+               "flow": {"epsilon": 0.5}}
+        case = build_case(raw)
+        sim = Simulation(case, Slabs(comm, case))
+    else:
+        init, state = checkpoint.read_share(ckpt, comm)
+        case = build_case(yaml.safe_load(state["case"]))
+        sim = Simulation(case, Slabs(comm, case), init=init, state=state)
+    builds0 = sim.n_builds
     sim.forces()
     for _ in range(3):
         sim.advance(sim.global_dt()[0])
@@ -57,13 +72,17 @@ def bench_case(name, spec, comm, repeats):
         stage_t.append(sim.timers["stages"] / spec["steps"])
         halo_t.append(sim.slabs.comm_seconds / spec["steps"])
     pairs = sim.slabs.total(sim.n_pairs)
+    support = sim.slabs.total(sim.n_support)
     rate = statistics.median(rates)
     peak = comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, op=MPI.SUM)
     step_s = sim.n_global / rate
     return {"particles": sim.n_global, "steps_timed": spec["steps"], "repeats": repeats,
             "particle_steps_per_second": rate,
-            "pair_interactions_per_second": 5 * pairs / step_s,
+            # pairs within 2h: each is evaluated in the acceleration pass
+            "pair_interactions_per_second": support / step_s,
             "candidate_pairs_per_particle": pairs / sim.n_global,
+            "support_pairs_per_particle": support / sim.n_global,
+            "neighbour_builds_per_step": (sim.n_builds - builds0 - 1) / (repeats * spec["steps"]),
             "seconds_per_step": step_s,
             "stage_seconds_per_step": statistics.median(stage_t),
             "halo_fraction": statistics.median(halo_t) / step_s,
@@ -75,25 +94,32 @@ def main():
     ap.add_argument("--cases", default="2d_L64,2d_L128,2d_L256,3d_L32,3d_L64")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "results.json"))
+    ap.add_argument("--checkpoint", help="time a developed flow: continue from this checkpoint")
+    ap.add_argument("--steps", type=int, default=60, help="with --checkpoint: steps per repeat")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     import numba
     threads = numba.get_num_threads()
     key = f"ranks{comm.Get_size()}_threads{threads}"
     results = {}
-    for name in args.cases.split(","):
-        r = bench_case(name, CASES[name], comm, args.repeats)
+    if args.checkpoint:
+        todo = [(os.path.basename(args.checkpoint), {"steps": args.steps}, args.checkpoint)]
+    else:
+        todo = [(name, CASES[name], None) for name in args.cases.split(",")]
+    for name, spec, ckpt in todo:
+        r = bench_case(name, spec, comm, args.repeats, ckpt)
         results[name] = r
         if comm.Get_rank() == 0:
             print(f"{key} {name:8s} N={r['particles']:8d}  {r['particle_steps_per_second']:.3g} "
                   f"particle-steps/s  {r['pair_interactions_per_second']:.3g} pairs/s  "
-                  f"halo {100 * r['halo_fraction']:.1f} %  {r['peak_rss_bytes_per_particle']:.0f} B/particle",
+                  f"halo {100 * r['halo_fraction']:.1f} %  {r['neighbour_builds_per_step']:.2f} builds/step  "
+                  f"{r['peak_rss_bytes_per_particle']:.0f} B/particle",
                   flush=True)
     if comm.Get_rank() == 0:
         import h5py
         import mpi4py
         db = json.load(open(args.out)) if os.path.exists(args.out) else {}
-        db.setdefault("runs", {})[key] = results
+        db.setdefault("runs", {}).setdefault(key, {}).update(results)
         db["machine"] = {"cpus": os.cpu_count(), "platform": platform.platform(),
                          "python": sys.version.split()[0], "numpy": np.__version__,
                          "numba": numba.__version__, "mpi4py": mpi4py.__version__,

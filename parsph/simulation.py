@@ -107,6 +107,11 @@ class Simulation:
         self.timers["stages"] += t3 - t2
         self.n_pairs = int(nbr[0][-1])
 
+    @property
+    def n_support(self):
+        """Pairs within the kernel support 2h at the last force evaluation (owned rows)."""
+        return self.pipeline.support_pairs()
+
     def global_dt(self):
         n = self.parts.n_owned
         limits = self.slabs.min(self.steps.local_limits(self.parts.v[:n], self.parts.acc[:n]))
@@ -356,6 +361,7 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
         "steps": sim.step, "t_end_plus": sim.t / d.t_c, "wall_seconds": wall,
         "particle_steps_per_second": timed * sim.n_global / loop_wall,
         "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
+        "support_pairs_per_step": s.total(sim.n_support),
         "neighbour_builds": sim.n_builds,
         "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
         "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,

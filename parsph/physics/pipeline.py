@@ -131,6 +131,11 @@ class Pipeline:
         if self.surface_tension:
             self._remove_net_csf_force(parts, reduce_sum)
 
+    def support_pairs(self):
+        """Number of pairs within 2h at the last ``compute`` (0 before the first)."""
+        n_sup = self._support[2]
+        return 0 if n_sup is None else int(n_sup.sum())
+
     def _remove_net_csf_force(self, parts, reduce_sum):
         """Subtract the discrete CSF net force as a uniform acceleration (module doc).
 
