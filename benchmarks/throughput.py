@@ -72,7 +72,7 @@ def bench_case(name, spec, comm, repeats, ckpt=None):
         stage_t.append(sim.timers["stages"] / spec["steps"])
         halo_t.append(sim.slabs.comm_seconds / spec["steps"])
     pairs = sim.slabs.total(sim.n_pairs)
-    support = sim.slabs.total(sim.n_support)
+    support = sim.slabs.total(getattr(sim, "n_support", 0))    # 0 on versions before the support list
     rate = statistics.median(rates)
     peak = comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, op=MPI.SUM)
     step_s = sim.n_global / rate
