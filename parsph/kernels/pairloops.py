@@ -12,6 +12,7 @@ so threads never race and the result does not depend on the thread count.
 import math
 from functools import lru_cache
 
+import numpy as np
 from numba import njit, prange
 
 from ..physics.density import number_density_pair
@@ -92,9 +93,11 @@ def make_density(dim):
                 _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
                 w = w_of_r2(r2, inv_h, c_norm)
                 s += number_density_pair(w)
-                if w > 0.0:
-                    snbr[j] = b
-                    j += 1
+                # branch-free append (j <= k stays inside a's segment): in a
+                # developed flow the candidates beyond 2h fall at random places
+                # in the list, and a branch would be mispredicted on many
+                snbr[j] = b
+                j += np.int64(w > 0.0)
             n_sup[a] = j - offsets[a]
             ph = phase[a]
             theta[a] = s
