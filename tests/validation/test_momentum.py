@@ -11,10 +11,11 @@ def test_momentum_conserved_over_100_steps():
     p = sim.pipeline
     assert p.surface_tension and p.interface and p.viscous and p.zero_net_force
     sim.forces()
-    mass = p.mass[sim.parts.phase[:sim.parts.n_owned]]
 
     def momentum():
-        v = sim.parts.v[:sim.parts.n_owned]
+        # masses from the current phases: a rebuild re-sorts the particles by cell
+        n = sim.parts.n_owned
+        mass, v = p.mass[sim.parts.phase[:n]], sim.parts.v[:n]
         return (mass[:, None] * v).sum(axis=0), (mass * np.sqrt((v * v).sum(axis=1))).sum()
 
     p0, scale = momentum()
@@ -40,10 +41,18 @@ def test_pair_terms_alone_conserve_momentum_without_correction():
                           "flow": {"sigma": 1e-12, "epsilon": 0.5, "csf_zero_net_force": False},
                           "drop": {"radius": 0.2, "velocity": [0.3, 0.1]}})
     sim.forces()
-    mass = sim.pipeline.mass[sim.parts.phase[:sim.parts.n_owned]]
-    p0 = (mass[:, None] * sim.parts.v[:sim.parts.n_owned]).sum(axis=0)
+
+    def momentum():
+        # masses from the current phases: a rebuild re-sorts the particles by cell
+        n = sim.parts.n_owned
+        mass = sim.pipeline.mass[sim.parts.phase[:n]]
+        return (mass[:, None] * sim.parts.v[:n]).sum(axis=0)
+
+    p0 = momentum()
+    builds0 = sim.n_builds
     for _ in range(100):
         dt, _ = sim.global_dt()
         sim.advance(dt)
-    p1 = (mass[:, None] * sim.parts.v[:sim.parts.n_owned]).sum(axis=0)
+    p1 = momentum()
+    assert sim.n_builds > builds0          # the re-sorting rebuilds happened
     assert np.abs(p1 - p0).max() / np.abs(p0).max() < 1e-12
