@@ -9,6 +9,9 @@
 #SBATCH --cpus-per-task=1
 #SBATCH --time=24:00:00
 #SBATCH --output=%x-%j.out
+# SIGTERM 2 min before the limit: the run stops within 10 steps with a checkpoint
+# and summary.json; resubmit with PARSPH_ARGS="--restart latest" to continue
+#SBATCH --signal=TERM@120
 set -euo pipefail
 CASE=${CASE:-cases/rp2d_L512.yaml}
 # site modules providing MPI and parallel HDF5 (names vary by cluster):

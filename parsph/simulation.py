@@ -8,6 +8,8 @@ global dt; stats, snapshots and checkpoints at their times.
 import logging
 import math
 import os
+import signal
+import threading
 import time
 
 import numpy as np
@@ -252,6 +254,13 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
     loop0 = None
     steps0 = sim.step
     failure = None
+    # SIGTERM (Slurm's warning before the time limit, or a kill) ends the run at
+    # the next 10-step mark with a checkpoint and summary.json, so nothing is lost;
+    # rank 0's flag decides, broadcast, so every rank stops at the same step
+    caught = []
+    old_handler = None
+    if threading.current_thread() is threading.main_thread():
+        old_handler = signal.signal(signal.SIGTERM, lambda signum, frame: caught.append(signum))
     try:
         t0 = time.perf_counter()
         if restart_path is None:
@@ -315,6 +324,13 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
             if due:
                 save_checkpoint()
                 last_ckpt = time.perf_counter()
+            if sim.step % 10 == 0 and s.comm.bcast(bool(caught), root=0):
+                status = (f"interrupted by SIGTERM at step {sim.step} (t+ {sim.t / d.t_c:.4f}); "
+                          "continue with --restart latest")
+                log.warning("%s", status)
+                if not due:
+                    save_checkpoint()
+                break
             if now - last_progress >= c.time.progress_seconds:
                 last_progress = now
                 done = sim.step - steps0
@@ -330,7 +346,7 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                      "" if stepped else "; the checkpoint was already there, nothing to do")
             if stepped:         # a restart that takes no step has no forces to report
                 log_stats()
-        if ck.at_end and stepped:
+        if ck.at_end and stepped and status == "completed":
             save_checkpoint()
     except RunFailed as exc:
         # decided on globally reduced stats: every rank is here, collectives are safe
@@ -342,6 +358,9 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
         # elsewhere); the CLI prints the message and aborts the whole job
         stats.close()
         raise
+    finally:
+        if old_handler is not None:
+            signal.signal(signal.SIGTERM, old_handler)
     stats.close()
     summary = _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
                       io_bytes, io_seconds, restart_path)

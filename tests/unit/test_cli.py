@@ -117,3 +117,40 @@ sys.exit(main([{case!r}]))
                        capture_output=True, text=True, env=MPI_ENV, timeout=90)  # a hang fails here
     assert r.returncode != 0
     assert "rank 1 failed: injected failure on rank 1; aborting all ranks" in r.stderr
+
+
+def test_sigterm_ends_the_run_with_a_checkpoint_and_summary(tmp_path):
+    """A Slurm time limit (SIGTERM) loses nothing: checkpoint, summary, and a restart goes on."""
+    import signal
+    import time
+    run = tmp_path / "run"
+    case = _case(tmp_path, f"""
+scene: drop
+dim: 2
+resolution: {{L_over_h: 16, h_over_dr: 2.0}}
+time: {{end: 1000.0, output_every: 500.0, stats_every: 10}}
+output: {{dir: {run}}}
+drop: {{radius: 0.25}}
+""")
+    proc = subprocess.Popen([sys.executable, "-m", "parsph", case], env=MPI_ENV,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    stats = run / "stats.csv"
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        if stats.exists() and len(stats.read_text().splitlines()) >= 4:     # stepping
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["status"].startswith("interrupted by SIGTERM"), summary["status"]
+    assert "--restart latest" in err
+    with h5py.File(sorted((run / "checkpoints").glob("ckpt_*.h5"))[-1]) as fh:
+        assert int(fh.attrs["step"]) == summary["steps"] and summary["steps"] % 10 == 0
+    r = subprocess.run([sys.executable, "-m", "parsph", case, "--restart", "latest",
+                        "--set", f"time.max_steps={summary['steps'] + 10}"],
+                       env=MPI_ENV, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((run / "summary.json").read_text())["steps"] == summary["steps"] + 10
