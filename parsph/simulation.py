@@ -318,13 +318,17 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                 output()
             now = time.perf_counter()
             due = ck.every_steps is not None and sim.step % ck.every_steps == 0
-            if not due and ck.every_minutes is not None and sim.step % 10 == 0:
-                # rank 0's clock decides, so that every rank takes part
-                due = bool(s.comm.bcast(now - last_ckpt >= 60.0 * ck.every_minutes, root=0))
+            stop = False
+            if sim.step % 10 == 0:
+                # rank 0's clock and signal flag decide, in one broadcast, so that
+                # every rank checkpoints and stops at the same step
+                clock = ck.every_minutes is not None and now - last_ckpt >= 60.0 * ck.every_minutes
+                clock, stop = s.comm.bcast((bool(clock), bool(caught)), root=0)
+                due = due or clock
             if due:
                 save_checkpoint()
                 last_ckpt = time.perf_counter()
-            if sim.step % 10 == 0 and s.comm.bcast(bool(caught), root=0):
+            if stop:
                 status = (f"interrupted by SIGTERM at step {sim.step} (t+ {sim.t / d.t_c:.4f}); "
                           "continue with --restart latest")
                 log.warning("%s", status)

@@ -80,8 +80,9 @@ def cell_order(x, lo, length, edge):
     that are close in space are then close in memory, so the pair loops'
     gathers stay in cache as the flow mixes the initial lattice order.
     """
-    shape = np.maximum((np.asarray(length) / edge).astype(np.int64), 1)
-    return bin_particles(x, np.asarray(lo, np.float64), np.asarray(length) / shape, shape)[2]
+    length = np.asarray(length, np.float64)
+    shape = grid_shape(length, edge, np.zeros(len(length), np.bool_), reach=1)
+    return bin_particles(x, np.asarray(lo, np.float64), length / shape, shape)[2]
 
 
 @njit(inline="always", cache=True)

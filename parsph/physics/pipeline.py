@@ -60,8 +60,10 @@ class Pipeline:
         self.b_coeff = np.array([d.B, d.B])
         self.mu_ab = harmonic_viscosity([d.mu_g, d.mu_l])
         self.m_total = None             # global mass, for the CSF net-force correction
-        self._flagged = None            # the neighbour list that parts.n_liquid/ghost_nb describe
-        self._support = (None, None, None)  # (Verlet list, snbr, n_sup): stage 1's support list
+        # per Verlet list (reset when a rebuild hands over a new one): the support
+        # list arrays stage 1 fills, and parts.n_liquid/ghost_nb computed once
+        self._list = None
+        self._snbr = self._n_sup = None
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
@@ -102,18 +104,18 @@ class Pipeline:
         length, periodic = box
         n = parts.n_owned
         h_args = (self.inv_h, self.c_norm)
-        if self._support[0] is not idx or len(self._support[2]) != n:
-            self._support = (idx, np.empty_like(idx), np.empty(n, np.int32))
-        _, snbr, n_sup = self._support
+        if self._list is not idx:               # a new list: once per build
+            self._list = idx
+            self._snbr, self._n_sup = np.empty_like(idx), np.empty(n, np.int32)
+            if self.surface_tension:
+                pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
+                                               parts.ghost_nb)
+        snbr, n_sup = self._snbr, self._n_sup
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
                       parts.theta, parts.vol, parts.rho, parts.p, parts.it2, parts.pt, snbr,
                       n_sup)
         if self.surface_tension:
-            if self._flagged is not idx:        # a new list: its flags, once per build
-                pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
-                                               parts.ghost_nb)
-                self._flagged = idx
             refresh(["vol", "it2", "pt"])
             self._colour(parts.x, parts.phase, parts.vol, parts.n_liquid, n, off, snbr, n_sup,
                          length, periodic, *h_args, parts.color, parts.band)
@@ -133,8 +135,7 @@ class Pipeline:
 
     def support_pairs(self):
         """Number of pairs within 2h at the last ``compute`` (0 before the first)."""
-        n_sup = self._support[2]
-        return 0 if n_sup is None else int(n_sup.sum())
+        return 0 if self._n_sup is None else int(self._n_sup.sum())
 
     def _remove_net_csf_force(self, parts, reduce_sum):
         """Subtract the discrete CSF net force as a uniform acceleration (module doc).
