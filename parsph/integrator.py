@@ -14,10 +14,17 @@ viscous force is evaluated with v^{n+1/2}, the usual choice for SPH leapfrog.
 Time-step limits (the smallest binds; each is logged by name):
 
 * acoustic  dt <= C_cfl h / max_k (s_k + |u|_max)          (C_cfl = 0.25)
-* viscous   dt <= C_visc h^2 / nu_max, nu_max = max(mu_k / rho_k): the gas's
-            kinematic viscosity in the paper's cases       (C_visc = 0.125)
-* capillary dt <= C_cap sqrt(rho_mean h^3 / (2 pi sigma)), rho_mean = (rho_l + rho_g)/2
-            (Brackbill et al. 1992)                        (C_cap = 0.25)
+* viscous   dt <= C_visc h^2 / nu_max                       (C_visc = 0.125, Morris 1997)
+            nu_max: the largest kinematic viscosity a particle sees. Eq. 2.10
+            uses the harmonic mean mu_ab = 2 mu_a mu_b / (mu_a + mu_b) between
+            phases, so a gas particle beside liquid has mu_ab / rho_g (about
+            2 nu_g at a viscosity ratio of 100), larger than nu_g itself.
+* capillary dt <= C_cap sqrt(rho_cap h^3 / (2 pi sigma))     (C_cap = 0.25, Brackbill et al. 1992)
+            Brackbill's rho is the mean of the two sides because his force
+            density is shared by both; eq. 2.19 divides the force density by
+            each particle's own density, so the gas particles of the band get
+            sigma kappa n / rho_g and their capillary waves are the fastest:
+            rho_cap = rho_g in two-phase runs (min over the phases).
 * force     dt <= C_f sqrt(h / |a|_max)                    (C_f = 0.25)
 
 dt is the global minimum over ranks (the caller reduces it).
@@ -38,23 +45,71 @@ class TimeStep:
         self.h = d.h
         self.cfl = t.cfl
         self.s_max = max(d.sound_speed_l, d.sound_speed_g)
-        nu = [d.mu_l / d.rho_l] + ([d.mu_g / d.rho_g] if d.two_phase else [])
-        nu_max = max(nu)
-        self.dt_viscous = t.viscous_number * d.h ** 2 / nu_max if nu_max > 0 else math.inf
+        self.nu_max = effective_viscosity(d.mu_l, d.rho_l, d.mu_g, d.rho_g, d.two_phase)
+        self.dt_viscous = t.viscous_number * d.h ** 2 / self.nu_max if self.nu_max > 0 else math.inf
         if d.two_phase and d.sigma > 0:
-            rho_mean = 0.5 * (d.rho_l + d.rho_g)
-            self.dt_capillary = t.capillary_number * math.sqrt(rho_mean * d.h ** 3 / (2 * math.pi * d.sigma))
+            rho_cap = min(d.rho_l, d.rho_g)
+            self.dt_capillary = t.capillary_number * math.sqrt(rho_cap * d.h ** 3 / (2 * math.pi * d.sigma))
         else:
             self.dt_capillary = math.inf
         self.force_number = t.force_number
 
     def local_limits(self, v, acc):
         """The four limits from this rank's owned particles (array of 4)."""
-        vmax = max_norm(v)
-        amax = max_norm(acc)
+        return self._limits(max_norm(v), max_norm(acc))
+
+    def _limits(self, vmax, amax):
         acoustic = self.cfl * self.h / (self.s_max + vmax)
         force = self.force_number * math.sqrt(self.h / amax) if amax > 0 else math.inf
         return np.array([acoustic, self.dt_viscous, self.dt_capillary, force])
+
+    def local_state(self, v, acc, rho, phase, rho0):
+        """The four limits and the health of this rank's owned particles, as one
+        array for one global minimum: [4 limits, -max density error of the gas,
+        -max density error of the liquid, -count of non-finite values, -max speed].
+        """
+        vmax, amax, err_g, err_l, bad = step_health(v, acc, rho, phase, rho0)
+        return np.concatenate([self._limits(vmax, amax), [-err_g, -err_l, -bad, -vmax]])
+
+
+@njit(cache=True)
+def step_health(v, acc, rho, phase, rho0):
+    """(max |v|, max |a|, max density error of phase 0 and of phase 1, number of
+    non-finite entries) over the owned particles, in one pass: what the time
+    step and the per-step checks need."""
+    vm = 0.0
+    am = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    bad = 0
+    for a in range(v.shape[0]):
+        sv = 0.0
+        sa = 0.0
+        for d in range(v.shape[1]):
+            sv += v[a, d] * v[a, d]
+            sa += acc[a, d] * acc[a, d]
+        e = abs(rho[a] / rho0[phase[a]] - 1.0)
+        if not (math.isfinite(sv) and math.isfinite(sa) and math.isfinite(e)):
+            bad += 1
+            continue
+        if sv > vm:
+            vm = sv
+        if sa > am:
+            am = sa
+        if phase[a] == 1:
+            if e > e1:
+                e1 = e
+        elif e > e0:
+            e0 = e
+    return math.sqrt(vm), math.sqrt(am), e0, e1, float(bad)
+
+
+def effective_viscosity(mu_l, rho_l, mu_g, rho_g, two_phase):
+    """The largest kinematic viscosity of eq. 2.10 any particle sees (module doc)."""
+    if not two_phase:
+        return mu_l / rho_l
+    mu_lg = 2.0 * mu_l * mu_g / (mu_l + mu_g) if mu_l + mu_g > 0 else 0.0
+    return max(mu_l / rho_l, mu_g / rho_g, mu_lg / min(rho_l, rho_g))
 
 
 def choose(limits):

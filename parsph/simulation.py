@@ -22,8 +22,7 @@ from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
 from .particles import Particles
 from .physics.pipeline import Pipeline
-from .scenes import build_particles
-from .scenes import rayleigh_plateau as rp
+from .scenes import build_particles, scene_module
 
 log = logging.getLogger("parsph.run")
 
@@ -32,8 +31,9 @@ class RunFailed(RuntimeError):
     """The simulation became unphysical (NaN, runaway density); message says why."""
 
 
-# a liquid density error above this is a blown-up run, not weak compressibility
+# a density error (either phase) above this is a blown-up run, not weak compressibility
 BLOWUP_DENSITY_ERROR = 0.5
+PHASES = ("gas", "liquid")
 
 
 class Simulation:
@@ -66,15 +66,26 @@ class Simulation:
         self.timers = {"neighbours": 0.0, "stages": 0.0, "halo": 0.0, "update": 0.0}
         self.force_rebuild = False
         self.n_out = 0
+        # density errors per phase (0 gas, 1 liquid): now, and the largest of the run
+        self.density_error = np.zeros(2)
+        self.max_density_error = np.zeros(2)
+        self.target_warned = [False, False]
+        self.max_speed = 0.0
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
             self.travel = float(state["travel"])
             self.n_out = int(state["n_out"])
+            self.max_density_error = np.array([float(state.get("max_density_error_gas", 0.0)),
+                                               float(state.get("max_density_error_liquid", 0.0))])
+            self.target_warned = [bool(e > case.derived.density_error_target)
+                                  for e in self.max_density_error]
             self.force_rebuild = True
 
     def loop_state(self):
         """What a checkpoint needs besides the particles to continue exactly."""
         return {"t": self.t, "step": self.step, "travel": self.travel, "n_out": self.n_out,
+                "max_density_error_gas": float(self.max_density_error[0]),
+                "max_density_error_liquid": float(self.max_density_error[1]),
                 "time": self.t, "t_plus": self.t / self.case.derived.t_c, "dim": self.case.dim,
                 "case": self.case.to_yaml()}
     # -- one force evaluation ------------------------------------------------------------
@@ -114,10 +125,64 @@ class Simulation:
         """Pairs within the kernel support 2h at the last force evaluation (owned rows)."""
         return self.pipeline.support_pairs()
 
-    def global_dt(self):
-        n = self.parts.n_owned
-        limits = self.slabs.min(self.steps.local_limits(self.parts.v[:n], self.parts.acc[:n]))
-        return choose(limits)
+    def global_dt(self, check=True):
+        """(dt, binding limit) from one global reduction that also checks the
+        state of this step: non-finite values and each phase's density error
+        (a WARNING when the target is first exceeded, RunFailed past the
+        blow-up limit). ``check=False`` right after a restart, whose state was
+        checked before it was written and whose densities are not yet computed."""
+        p, n = self.parts, self.parts.n_owned
+        red = self.slabs.min(self.steps.local_state(p.v[:n], p.acc[:n], p.rho[:n], p.phase[:n],
+                                                    self.pipeline.rho0))
+        self.limits = red[:4]
+        if not check:
+            return choose(self.limits)
+        err = -red[4:6]
+        bad, self.max_speed = -red[6], -red[7]
+        self.density_error = err
+        np.maximum(self.max_density_error, err, out=self.max_density_error)
+        if bad > 0:
+            raise RunFailed(f"{int(bad)} particle(s) with non-finite velocity, acceleration or "
+                            f"density at step {self.step} (t+ {self.t_plus:.4f})"
+                            f"{self._locate('nonfinite')}; likely cause: a time step past its "
+                            "stability limit (lower time.cfl) or a sound speed too low for the flow")
+        target = self.case.derived.density_error_target
+        for k in (1, 0) if self.case.derived.two_phase else (1,):
+            if err[k] > BLOWUP_DENSITY_ERROR:
+                raise RunFailed(
+                    f"{PHASES[k]} density error {err[k]:.3g} > {BLOWUP_DENSITY_ERROR} at step "
+                    f"{self.step} (t+ {self.t_plus:.4f}){self._locate(PHASES[k])}: the run blew up; "
+                    "likely cause: a sound speed too low for the flow (raise flow.sound_speed_l or "
+                    "lower flow.density_error_target) or a time step too large (lower time.cfl)")
+            if err[k] > target and not self.target_warned[k]:
+                self.target_warned[k] = True
+                log.warning("%s density error %.3g %% exceeds flow.density_error_target = %.3g %% at "
+                            "step %d (t+ %.4f); the run is outside its accuracy envelope (raise "
+                            "flow.sound_speed_l, or leave it null to derive it from the target)",
+                            PHASES[k], 100 * err[k], 100 * target, self.step, self.t_plus)
+        return choose(self.limits)
+
+    @property
+    def t_plus(self):
+        return self.t / self.case.derived.t_c
+
+    def _locate(self, what):
+        """' (worst particle: id, x, phase)' for a failure message; collective."""
+        p, n = self.parts, self.parts.n_owned
+        if what == "nonfinite":
+            bad = ~(np.isfinite(p.v[:n]).all(axis=1) & np.isfinite(p.acc[:n]).all(axis=1)
+                    & np.isfinite(p.rho[:n]))
+            score = bad.astype(float)
+        else:
+            k = PHASES.index(what)
+            score = np.where(p.phase[:n] == k, np.abs(p.rho[:n] / self.pipeline.rho0[k] - 1.0), -1.0)
+        a = int(np.argmax(score)) if n else -1
+        mine = (float(score[a]), int(p.id[a]), p.x[a].tolist(), int(p.phase[a])) if n else (-np.inf, -1, [], -1)
+        best = max(self.slabs.allgather_objects(mine), key=lambda m: m[0])
+        if best[1] < 0:
+            return ""
+        xs = ", ".join(f"{c:.4f}" for c in best[2])
+        return f" (worst particle: id {best[1]} at x = ({xs}), {PHASES[best[3]]})"
 
     def advance(self, dt):
         """One KDK step of size dt (integrator.py)."""
@@ -161,11 +226,7 @@ class Simulation:
             out[f"momentum_{name}"] = sums[1 + k]
         if self.pipeline.surface_tension:
             out["csf_net_force"] = self.pipeline.csf_net_force
-        if c.scene == "rayleigh_plateau":
-            extent, r_max = rp.column_bins(p.x[:n], ph, c.dim, d.L, d.n_side // 2)
-            extent = s.max(extent)
-            r_max = float(s.max([r_max])[0])
-            out.update(rp.column_measures(extent, r_max, d.dr, c.params["r0"]))
+        out.update(scene_module(c.scene).stats(c, p.x[:n], ph, s.max))
         return out
 
     def stats_columns(self):
@@ -174,19 +235,22 @@ class Simulation:
         cols += [f"momentum_{a}" for a in "xyz"[:self.case.dim]]
         if self.pipeline.surface_tension:
             cols.append("csf_net_force")
-        if self.case.scene == "rayleigh_plateau":
-            cols += ["neck_over_r0", "rmax_over_r0"]
+        cols += list(scene_module(self.case.scene).STATS_COLUMNS)
         return cols + ["wall_seconds"]
 
     def check_health(self, st):
-        bad = not all(math.isfinite(st[k]) for k in ("kinetic_energy", "max_speed"))
-        if bad:
-            raise RunFailed(f"non-finite state at step {self.step} (t+ = {st['t_plus']:.4f})")
-        if st["max_density_error_liquid"] > BLOWUP_DENSITY_ERROR:
-            raise RunFailed(
-                f"liquid density error {st['max_density_error_liquid']:.3g} > "
-                f"{BLOWUP_DENSITY_ERROR} at step {self.step} (t+ = {st['t_plus']:.4f}); "
-                "the run blew up (try a smaller time.cfl or a larger sound speed)")
+        """The stats row's own check (kinetic energy and momentum are reduced there only)."""
+        if not all(math.isfinite(st[k]) for k in ("kinetic_energy", "max_speed")):
+            raise RunFailed(f"non-finite kinetic energy at step {self.step} (t+ = {st['t_plus']:.4f})")
+
+    def accuracy(self):
+        """The run's largest density errors against the target (summary.json keys)."""
+        d = self.case.derived
+        e_g, e_l = (float(e) for e in self.max_density_error)
+        within = e_l <= d.density_error_target and (not d.two_phase or e_g <= d.density_error_target)
+        return {"max_density_error_liquid": e_l, "max_density_error_gas": e_g if d.two_phase else None,
+                "density_error_target": d.density_error_target, "within_target": bool(within),
+                "sound_speed_l": d.sound_speed_l, "sound_speed_rule": d.sound_speed_rule}
 
     def snapshot_fields(self):
         p, n = self.parts, self.parts.n_owned
@@ -211,7 +275,7 @@ def _start(case, slabs, run_dir, overwrite, restart):
             path = checkpoint.resolve(run_dir, restart)
         except checkpoint.CheckpointError as exc:
             err = str(exc)
-    path, err = s.comm.bcast((path, err), root=0)
+    path, err = s.root_decides((path, err))
     if err:
         raise checkpoint.CheckpointError(err)
     init, state = checkpoint.read_share(path, s.comm)
@@ -238,8 +302,13 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                  sim.t / d.t_c, s.size)
     log.info("scene %s, dim %d, %d particles on %d rank(s); h = %.5g, dr = %.5g, t_c = %.5g",
              c.scene, c.dim, sim.n_global, s.size, d.h, d.dr, d.t_c)
-    log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g); stages: %s",
-             d.sound_speed_l, d.sound_speed_g, d.B, sim.pipeline.describe())
+    log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g), set by %s; rule for density "
+             "error <= %.3g %%: %s", d.sound_speed_l, d.sound_speed_g, d.B, d.sound_speed_rule,
+             100 * d.density_error_target,
+             ", ".join(f"{k} {v:.3g}" for k, v in d.sound_speed_terms.items()))
+    if "initial_velocity" in c.params:
+        log.info("initial velocity: %s", c.params["initial_velocity"])
+    log.info("stages: %s", sim.pipeline.describe())
     stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), root,
                                resume_step=sim.step if restart_path else None)
     wall0 -= stats.wall_offset
@@ -267,11 +336,9 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
             sim.forces()
             log.info("first force evaluation (includes any Numba compilation): %.1f s",
                      time.perf_counter() - t0)
-        sim.dt, sim.dt_limit = sim.global_dt()
+        sim.dt, sim.dt_limit = sim.global_dt(check=restart_path is None)
         log.info("time step %.4g (binding limit: %s); limits acoustic/viscous/capillary/force "
-                 "= %s", sim.dt, sim.dt_limit, " / ".join(
-                     f"{v:.3g}" for v in s.min(sim.steps.local_limits(
-                         sim.parts.v[:sim.parts.n_owned], sim.parts.acc[:sim.parts.n_owned]))))
+                 "= %s", sim.dt, sim.dt_limit, " / ".join(f"{v:.3g}" for v in sim.limits))
 
         def output():
             nonlocal io_bytes, io_seconds
@@ -323,7 +390,7 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                 # rank 0's clock and signal flag decide, in one broadcast, so that
                 # every rank checkpoints and stops at the same step
                 clock = ck.every_minutes is not None and now - last_ckpt >= 60.0 * ck.every_minutes
-                clock, stop = s.comm.bcast((bool(clock), bool(caught)), root=0)
+                clock, stop = s.root_decides((bool(clock), bool(caught)))
                 due = due or clock
             if due:
                 save_checkpoint()
@@ -389,6 +456,7 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
         "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
         "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,
         "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status})
+    summary.update(sim.accuracy())
     if restart_path:
         summary["restarted_from"] = restart_path
     rundir.write_summary(run_dir, summary, s.is_root())

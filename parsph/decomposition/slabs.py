@@ -176,6 +176,18 @@ class Slabs:
         self.comm.Allgather(arr, out)
         return out
 
+    def allgather_objects(self, obj):
+        """A small Python object of every rank, as a list in rank order."""
+        return [obj] if self.size == 1 else self.comm.allgather(obj)
+
+    def root_decides(self, obj):
+        """Rank 0's ``obj`` on every rank (e.g. its clock and signal flags)."""
+        return obj if self.size == 1 else self.comm.bcast(obj, root=0)
+
+    def barrier(self):
+        if self.size > 1:
+            self.comm.Barrier()
+
     def total(self, n):
         return int(self.comm.allreduce(int(n), op=MPI.SUM))
 

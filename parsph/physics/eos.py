@@ -5,27 +5,78 @@
 gamma = 7 for the liquid and 1.4 for the gas (paper section 2.2). ``p_b`` is
 an optional background pressure (0 in the paper).
 
-Sound-speed rule (DESIGN.md): both phases share the same B, so that a
-pressure balance across the interface implies the same relative density
-change on both sides:  s_g = s_l sqrt(gamma_g rho_l / (gamma_l rho_g)).
-The liquid's s_l is chosen for <= 1 % density fluctuation: with
-delta rho / rho ~ (U/s)^2 for flow and ~ p_cap / (rho s^2) for a capillary
-pressure p_cap, requiring both <= 1 % gives
+Both phases share the same B (DESIGN.md): s_g = s_l sqrt(gamma_g rho_l /
+(gamma_l rho_g)). A pressure perturbation dp then changes the density of phase
+k by dp / (gamma_k B) = dp / (rho_k s_k^2): the gas, with gamma_g < gamma_l,
+by gamma_l / gamma_g = 5 times the liquid's relative amount.
 
-    s_l = 10 max(U, sqrt(p_cap / rho_l)),
+Sound-speed rule (:func:`sound_speed_terms`): the paper chooses the sound
+speed so that density fluctuations stay within ``target`` (1 %). Each source of
+a density fluctuation gives a lower bound on s_l; the largest binds:
 
-with U the velocity scale of the scene and p_cap its capillary pressure
-(sigma / r0 for the 2D column, sigma / R for a 2D drop, 2 sigma / R for a
-sphere). ``flow.sound_speed_l`` overrides it.
+* ``mach``: a flow of speed U, d rho / rho ~ (U / s)^2  ->  s_l >= U / sqrt(target);
+* ``capillary``: the liquid holds the capillary pressure p_cap,
+  d rho / rho = p_cap / (rho_l s_l^2)  ->  s_l >= sqrt(p_cap / (rho_l target)).
+  For a thinning thread p_cap grows like sigma / r_neck; the scene gives it at
+  the smallest radius the kernel resolves (the support radius 2h), so the rule
+  grows with L/h;
+* ``gas_band``: the CSF force (eq. 2.19) acts over the interface band, half
+  of which is gas, so the gas side of the band carries a pressure step of the
+  order of p_cap too, and changes density gamma_l / gamma_g times as much:
+  s_l >= sqrt(gamma_l p_cap / (gamma_g rho_l target)) (two-phase scenes);
+* ``transient``: a start that is not divergence-free (the paper's eq. 3.2)
+  sends an acoustic wave of relative amplitude |div u| l / s_l through the
+  liquid, l the distance the sideways flow has to go (r0 for the column):
+  s_l >= |div u| l / target. It is linear in 1 / s_l, and viscosity damps it
+  only over the whole run. A divergence-free start has no such term.
+
+``flow.sound_speed_l`` overrides the rule; the run then reports its density
+errors against the target as usual.
 """
 import math
 
 from numba import njit
 
 
-def sound_speed_rule(velocity_scale, capillary_pressure, rho_l):
-    """Liquid sound speed for <= 1 % density fluctuation (see module doc)."""
-    return 10.0 * max(velocity_scale, math.sqrt(max(capillary_pressure, 0.0) / rho_l))
+def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l=7.0,
+                      gamma_g=1.4, two_phase=True, transient_rate=0.0):
+    """Lower bounds on the liquid sound speed, one per term (see module doc).
+
+    Parameters
+    ----------
+    target : float
+        Largest relative density fluctuation allowed (``flow.density_error_target``).
+    velocity_scale : float
+        The scene's flow speed U.
+    capillary_pressure : float
+        The largest capillary pressure the run resolves (0 without surface tension).
+    rho_l, gamma_l, gamma_g : float
+        Liquid density and the EOS exponents (eq. 2.12).
+    two_phase : bool
+        Whether a gas band carries part of the capillary pressure.
+    transient_rate : float
+        |div u| l of a non-solenoidal start (0 for a divergence-free one).
+
+    Returns
+    -------
+    dict
+        name -> lower bound on s_l, for the terms that apply.
+    """
+    p_cap = max(capillary_pressure, 0.0)
+    terms = {"mach": velocity_scale / math.sqrt(target)}
+    if p_cap > 0:
+        terms["capillary"] = math.sqrt(p_cap / (rho_l * target))
+        if two_phase:
+            terms["gas_band"] = math.sqrt(gamma_l * p_cap / (gamma_g * rho_l * target))
+    if transient_rate > 0:
+        terms["transient"] = transient_rate / target
+    return terms
+
+
+def sound_speed_rule(terms):
+    """(s_l, name of the binding term) from :func:`sound_speed_terms`."""
+    name = max(terms, key=terms.get)
+    return terms[name], name
 
 
 def gas_sound_speed(s_l, rho_l, rho_g, gamma_l, gamma_g):

@@ -196,9 +196,9 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
                                   if spacing else "single snapshot")
     out["droplets"] = droplets.find_droplets(c_last, dr, L, r0)
-    # mass check: the liquid of the c >= 0.5 regions against the initial column
-    # (a strip of width 2 r0 in the 2D slice, a cylinder pi r0^2 L in 3D)
-    initial = 2 * r0 * L if dim == 2 else np.pi * r0 ** 2 * L
+    # mass check: the liquid of the c >= 0.5 regions against the lattice's
+    # initial liquid volume (older runs without it: the nominal column)
+    initial = d.get("liquid_volume") or (2 * r0 * L if dim == 2 else np.pi * r0 ** 2 * L)
     out["droplet_volume_over_initial"] = float(sum(d["volume"] for d in out["droplets"]) / initial)
 
     n = grids[0].shape[0]

@@ -1,19 +1,33 @@
-"""Initial conditions, one module per scene.
+"""Initial conditions as plug-ins, one module per scene.
 
-A scene module exposes ``build(case, x_lo, x_hi)`` returning this rank's
-particles (those with x in [x_lo, x_hi)) as a dict of arrays ``x, v, phase,
-id``, and ``stage_flags(case)``-relevant facts through the case itself.
-Particles sit on the lattice (i + 1/2) dr filling the whole periodic box
-(eq. 2.11 needs the whole domain filled); ``id`` is the lattice index, so it
-is global and the same on any number of ranks.
+A scene module brings everything the rest of the code asks of it:
+
+* ``NAME``, ``DIMS`` (the dimensions it supports), ``BLOCK`` (its own case
+  block, a dict of :class:`parsph.schema.Key`) and ``FLOW_KEYS`` (the ``flow``
+  keys it takes);
+* ``scales(dim, h, dr, n_side, flow, params)``: its dimensional scales
+  (sigma, mu_l, t_c, velocity scale, the largest capillary pressure it
+  resolves, the transient rate of its start, whether it has a gas, the
+  lattice offset and the initial liquid volume), which ``case.derive`` turns
+  into the ``derived`` block;
+* ``check(dim, h, flow, params)``: a CaseError message for a combination its keys
+  cannot express, or None;
+* ``build(case, x_lo, x_hi)``: this rank's particles (x in [x_lo, x_hi)) as a
+  dict of arrays ``x, v, phase, id``. Particles sit on the lattice
+  (i + 1/2) dr filling the whole periodic box (eq. 2.11 needs it filled);
+  ``id`` is the lattice index, global and the same on any number of ranks;
+* ``STATS_COLUMNS`` and ``stats(case, x, phase, reduce_max)``: its extra
+  stats.csv columns, from this rank's owned particles and a global maximum.
+
+Adding a scene is one module here plus its entry in ``SCENE_MODULES``.
 """
 from . import drop, rayleigh_plateau, taylor_green
 
-SCENE_MODULES = {
-    "rayleigh_plateau": rayleigh_plateau,
-    "drop": drop,
-    "taylor_green": taylor_green,
-}
+SCENE_MODULES = {m.NAME: m for m in (rayleigh_plateau, drop, taylor_green)}
+
+
+def scene_module(name):
+    return SCENE_MODULES[name]
 
 
 def build_particles(case, x_lo=0.0, x_hi=None):

@@ -6,10 +6,26 @@ from the x axis in 3D), with R_n chosen so the volume equals that of the
 undeformed drop (pi R^2, 4/3 pi R^3). Optional uniform ``velocity`` of the
 liquid (the gas starts at rest).
 """
+import math
+
 import numpy as np
 from numpy.polynomial import legendre
 
+from ..schema import Key, nonnegative
 from .lattice import lattice
+
+NAME = "drop"
+DIMS = (2, 3)
+BLOCK = {
+    "radius": Key("float", 0.2, lambda v: 0 < v < 0.5, "0 < radius < L/2 = 0.5"),
+    "mode": Key("int", 0, nonnegative, "an integer >= 0 (0: no deformation)"),
+    "amplitude": Key("float", 0.0, lambda v: -0.5 < v < 0.5, "-0.5 < amplitude < 0.5"),
+    "velocity": Key("floats", None, None, "a list of dim numbers, or null", nullable=True),
+}
+FLOW_KEYS = {"sigma", "mu_l", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l",
+             "gamma_g", "sound_speed_l", "density_error_target", "background_pressure",
+             "csf_zero_net_force"}
+STATS_COLUMNS = ()
 
 
 def _volume_radius(dim, R, n, a):
@@ -41,6 +57,45 @@ def liquid_mask(x, dim, L, R, mode=0, amplitude=0.0):
         cos_th = np.where(r > 0, rel[:, 0] / np.maximum(r, 1e-300), 1.0)
         bound = Rn * (1 + amplitude * legendre.legval(cos_th, [0] * mode + [1]))
     return r <= bound
+
+
+def scales(dim, h, dr, n_side, flow, params, L=1.0, rho_l=1.0):
+    """Dimensional scales: sigma and mu_l as given, t_c = sqrt(rho_l R^D / sigma),
+    the Laplace pressure (D - 1) sigma / R and the liquid's speed."""
+    R = params["radius"]
+    sigma = flow["sigma"]
+    vel = params["velocity"] or [0.0] * dim
+    x, _ = lattice(dim, n_side, dr, 0.0, L)
+    count = int(liquid_mask(x, dim, L, R, params["mode"], params["amplitude"]).sum())
+    return {
+        "sigma": sigma,
+        "mu_l": flow["mu_l"],
+        "t_c": math.sqrt(rho_l * R ** dim / sigma) if sigma > 0 else math.inf,
+        "velocity_scale": math.sqrt(sum(c * c for c in vel)),
+        "capillary_pressure": (dim - 1) * sigma / R,
+        "transient_rate": 0.0,
+        "two_phase": True,
+        "lattice_offset": 0.0,
+        "liquid_volume": count * dr ** dim,
+        "length_scale": R,
+    }
+
+
+def check(dim, h, flow, params):
+    """Scene-specific checks beyond the block's keys: message for CaseError, or None."""
+    if params["radius"] < 2 * h:
+        return (f"case key 'drop.radius': value {params['radius']} is out of range; "
+                f"allowed: >= 2h = {2 * h:g} so the drop is resolved")
+    if flow["sigma"] <= 0:
+        return "case key 'flow.sigma': value 0 is out of range; allowed: > 0 for a drop"
+    if params["velocity"] is not None and len(params["velocity"]) != dim:
+        return (f"case key 'drop.velocity': value {params['velocity']} must have "
+                f"dim = {dim} components")
+    return None
+
+
+def stats(case, x, phase, reduce_max):
+    return {}
 
 
 def build(case, x_lo, x_hi):

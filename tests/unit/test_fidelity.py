@@ -1,0 +1,158 @@
+"""The paper's physics by default: the divergence-free start, the derived sound
+speed, the column's width, the density-error target and the time-step limits."""
+import math
+
+import numpy as np
+import pytest
+from scipy.special import i0, i1
+
+from parsph.case import build_case
+from parsph.integrator import TimeStep, effective_viscosity
+from parsph.scenes import build_particles
+from parsph.scenes.rayleigh_plateau import initial_velocity, liquid_mask
+
+RP = {"scene": "rayleigh_plateau"}
+K = 2 * math.pi
+R0 = 0.1
+
+
+def _field(dim, x, mode="projected"):
+    liquid = liquid_mask(x, dim, 1.0, R0)
+    return initial_velocity(x, liquid, dim, 1.0, R0, 1.0, mode), liquid
+
+
+def _divergence(dim, x, eps=1e-6):
+    div = np.zeros(len(x))
+    for d in range(dim):
+        e = np.zeros(dim)
+        e[d] = eps
+        div += (_field(dim, x + e)[0][:, d] - _field(dim, x - e)[0][:, d]) / (2 * eps)
+    return div
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_projected_start_is_divergence_free_and_continuous(dim):
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0.0, 1.0, (4000, dim))
+    r = np.abs(x[:, 1] - 0.5) if dim == 2 else np.hypot(x[:, 1] - 0.5, x[:, 2] - 0.5)
+    x = x[np.abs(r - R0) > 1e-4]          # away from the interface itself
+    div = _divergence(dim, x)
+    assert np.abs(div).max() < 1e-5 * K      # eq. 3.2's divergence is K u0
+    # the literal start is not solenoidal: div u = k u0 cos(kx) in the liquid
+    eps = 1e-6
+    v_p = lambda y: _field(dim, y, "paper")[0][:, 0]
+    e = np.zeros(dim)
+    e[0] = eps
+    liq = liquid_mask(x, dim, 1.0, R0)
+    div_p = (v_p(x + e) - v_p(x - e))[liq] / (2 * eps)
+    assert np.allclose(div_p, K * np.cos(K * x[liq, 0]), atol=1e-5)
+    # the normal velocity is continuous across the interface (gas matched)
+    s = np.linspace(0.01, 0.99, 50)
+    if dim == 2:
+        inner = np.stack([s, np.full_like(s, 0.5 + R0 - 1e-9)], axis=1)
+        outer = np.stack([s, np.full_like(s, 0.5 + R0 + 1e-9)], axis=1)
+        vi, vo = _field(dim, inner)[0][:, 1], _field(dim, outer)[0][:, 1]
+    else:
+        inner = np.stack([s, np.full_like(s, 0.5), np.full_like(s, 0.5 + R0 - 1e-9)], axis=1)
+        outer = inner + np.array([0, 0, 2e-9])
+        vi, vo = _field(dim, inner)[0][:, 2], _field(dim, outer)[0][:, 2]
+    assert np.allclose(vi, vo, atol=1e-6)
+
+
+@pytest.mark.parametrize("dim,expected", [(2, math.tanh(K * R0) / (K * R0)),
+                                          (3, 2 * i1(K * R0) / (K * R0 * i0(K * R0)))])
+def test_projected_liquid_kinetic_energy_ratio(dim, expected):
+    """The projection keeps tanh(kr0)/(kr0) = 0.886 (2D) and 2 I1/(kr0 I0) = 0.954 (3D)
+    of eq. 3.2's liquid kinetic energy (midpoint quadrature over the column, to 1e-4)."""
+    assert expected == pytest.approx(0.886 if dim == 2 else 0.954, abs=1e-3)
+    n = 200
+    xs = (np.arange(n) + 0.5) / n
+    rs = (np.arange(n) + 0.5) / n * R0
+    if dim == 2:
+        X, Y = np.meshgrid(xs, 0.5 + np.concatenate([-rs[::-1], rs]), indexing="ij")
+        pts, w = np.stack([X.ravel(), Y.ravel()], axis=1), np.ones(X.size)
+    else:
+        th = (np.arange(64) + 0.5) / 64 * 2 * math.pi
+        X, Rr, T = np.meshgrid(xs, rs, th, indexing="ij")
+        pts = np.stack([X.ravel(), 0.5 + (Rr * np.cos(T)).ravel(), 0.5 + (Rr * np.sin(T)).ravel()], axis=1)
+        w = Rr.ravel()
+    vp, liq = _field(dim, pts)
+    v3, _ = _field(dim, pts, "paper")
+    assert liq.all()
+    ratio = (w * (vp ** 2).sum(axis=1)).sum() / (w * (v3 ** 2).sum(axis=1)).sum()
+    assert ratio == pytest.approx(expected, rel=1e-4)
+
+
+def test_shipped_start_and_its_velocity():
+    case = build_case({**RP, "dim": 2, "resolution": {"L_over_h": 32}})
+    assert case.params["initial_velocity"] == "projected"
+    p = build_particles(case)
+    v, liq = _field(2, p["x"])
+    assert np.array_equal(p["v"], v) and np.array_equal(p["phase"] == 1, liq)
+    paper = build_case({**RP, "dim": 2, "resolution": {"L_over_h": 32},
+                        "rayleigh_plateau": {"initial_velocity": "paper"}})
+    v = build_particles(paper)["v"]
+    assert np.all(v[:, 1] == 0) and np.all(v[p["phase"] == 0] == 0)
+
+
+def test_sound_speed_rule_terms_and_override():
+    """Each term of physics/eos.py at 2D L/h = 64 (sigma = 1/14, 2h = 1/32)."""
+    d = build_case({**RP, "dim": 2}).derived
+    p_neck = (0.1 / 1.4) / (2 / 64)
+    t = d.sound_speed_terms
+    assert t["mach"] == pytest.approx(10.0)
+    assert t["capillary"] == pytest.approx(math.sqrt(p_neck / 0.01))
+    assert t["gas_band"] == pytest.approx(math.sqrt(5 * p_neck / 0.01))
+    assert "transient" not in t
+    assert d.sound_speed_rule == "gas_band" and d.sound_speed_l == pytest.approx(t["gas_band"])
+    # the literal start adds its transient, k u0 r0 / target
+    d = build_case({**RP, "dim": 2, "rayleigh_plateau": {"initial_velocity": "paper"}}).derived
+    assert d.sound_speed_rule == "transient"
+    assert d.sound_speed_l == pytest.approx(K * 0.1 / 0.01)
+    # a looser target lowers it as 1 / sqrt(target); an override wins
+    d5 = build_case({**RP, "dim": 2, "flow": {"density_error_target": 0.04}}).derived
+    assert d5.sound_speed_l == pytest.approx(t["gas_band"] / 2)
+    d = build_case({**RP, "dim": 2, "flow": {"sound_speed_l": 60}}).derived
+    assert d.sound_speed_l == 60 and d.sound_speed_rule == "flow.sound_speed_l"
+
+
+def test_bad_target_and_start_name_the_key():
+    from parsph.case import CaseError
+    with pytest.raises(CaseError, match="flow.density_error_target.*0.5.*0.2"):
+        build_case({**RP, "flow": {"density_error_target": 0.5}})
+    with pytest.raises(CaseError, match="rayleigh_plateau.initial_velocity.*projected, paper"):
+        build_case({**RP, "rayleigh_plateau": {"initial_velocity": "solenoidal"}})
+
+
+@pytest.mark.parametrize("L_over_h", [32, 48, 64, 96, 128])
+def test_strip_holds_its_nominal_width_within_half_a_row(L_over_h):
+    case = build_case({**RP, "dim": 2, "resolution": {"L_over_h": L_over_h}})
+    d = case.derived
+    p = build_particles(case)
+    liquid = p["phase"] == 1
+    rows = liquid.sum() / d.n_side
+    assert abs(rows * d.dr - 2 * R0) <= 0.5 * d.dr
+    assert d.liquid_volume == pytest.approx(liquid.sum() * d.dr ** 2)
+
+
+@pytest.mark.parametrize("L_over_h,hdr", [(32, 1.5625), (24, 1.5), (64, 1.5625)])
+def test_column_cross_section_within_half_a_row(L_over_h, hdr):
+    case = build_case({**RP, "dim": 3, "resolution": {"L_over_h": L_over_h, "h_over_dr": hdr}})
+    d = case.derived
+    area = d.liquid_volume / d.L
+    # half a row: a ring dr/2 wide at r0
+    assert abs(area - math.pi * R0 ** 2) <= 0.5 * math.pi * R0 * d.dr
+
+
+def test_viscous_limit_uses_the_harmonic_mean_at_the_interface():
+    d = build_case({**RP, "dim": 2}).derived
+    nu = effective_viscosity(d.mu_l, d.rho_l, d.mu_g, d.rho_g, True)
+    assert nu == pytest.approx(2 * d.mu_l * d.mu_g / (d.mu_l + d.mu_g) / d.rho_g)
+    assert nu > d.mu_g / d.rho_g > d.mu_l / d.rho_l
+
+
+def test_capillary_limit_uses_the_gas_density():
+    case = build_case({**RP, "dim": 2})
+    d = case.derived
+    ts = TimeStep(case)
+    assert ts.dt_capillary == pytest.approx(0.25 * math.sqrt(d.rho_g * d.h ** 3 / (2 * math.pi * d.sigma)))
