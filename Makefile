@@ -10,7 +10,7 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 NP ?= 2
 DEMO_DIR ?= runs/demo_rp2d_L64
 
-.PHONY: setup demo test test-slow bench clean
+.PHONY: setup demo test test-slow check bench clean
 
 setup:
 	@bash scripts/setup.sh
@@ -23,9 +23,12 @@ demo: setup
 	@echo "demo: figures in $(DEMO_DIR)/figures, numbers in $(DEMO_DIR)/summary.json"
 
 test: setup
-	$(PY) -m pytest -q tests/unit tests/validation -m "not slow"
+	$(PY) -m pytest -q tests/unit tests/integration tests/validation -m "not slow"
 	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(MPIRUN) -n 3 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+
+check: setup
+	.venv/bin/ruff check .
 
 test-slow: setup
 	$(PY) -m pytest -q tests/validation -m slow

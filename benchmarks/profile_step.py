@@ -14,12 +14,11 @@ import collections
 import time
 
 from mpi4py import MPI
+from throughput import CASES
 
 import parsph.simulation as simulation
 from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
-
-from throughput import CASES
 
 T = collections.defaultdict(float)
 

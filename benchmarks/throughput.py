@@ -26,9 +26,8 @@ import sys
 import time
 
 import numpy as np
-from mpi4py import MPI
-
 import yaml
+from mpi4py import MPI
 
 from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs

@@ -3,8 +3,8 @@
 Sub-commands: ``run`` (the default), ``plan`` (validate and print the
 resolved case and its size, without running), ``post RUN_DIR`` (figures and
 column diagnostics of a finished run), ``study STUDY.yaml`` (a resumable
-resolution study and its error-against-run-time report, :mod:`parsph.study`). Bad input exits with status 2 and one
-message; the CLI is the one place that picks ``COMM_WORLD``.
+resolution study and its error-against-run-time report, :mod:`parsph.study`).
+Bad input exits with status 2 and one message; the CLI is the one place that picks ``COMM_WORLD``.
 """
 import argparse
 import logging
@@ -126,8 +126,8 @@ def _post(args):
 
 def _study(args):
     from .log import configure
-    from .study import StudyError, load_study, run_study
     from .post.study_report import write_report
+    from .study import StudyError, load_study, run_study
 
     configure(0, False)
     try:

@@ -20,8 +20,8 @@ import yaml
 
 from .kernels.wendland import lattice_number_density
 from .physics.eos import gas_sound_speed, sound_speed_rule, sound_speed_terms
-from .schema import REQUIRED, CaseError, Key, fmt, kind_text, nonnegative, positive, validate_block
 from .scenes import SCENE_MODULES
+from .schema import REQUIRED, CaseError, Key, nonnegative, positive, validate_block
 
 __all__ = ["CaseError", "Case", "build_case", "load_case", "apply_overrides", "read_yaml", "SCHEMA"]
 SCENES = tuple(SCENE_MODULES)
@@ -35,7 +35,7 @@ OUTPUT_FIELDS = ("x", "v", "rho", "p", "phase", "id", "color")
 SKIN_OVER_H = 0.3
 
 
-SCHEMA: dict[str, Any] = {
+SCHEMA: dict = {
     "scene": Key("str", REQUIRED, choices=SCENES),
     "dim": Key("int", 2, choices=(2, 3)),
     "resolution": {

@@ -16,7 +16,8 @@ STAGE = {"theta": np.float64, "vol": np.float64, "rho": np.float64, "p": np.floa
          "it2": np.float64,
          "pt": np.float64, "n_liquid": np.int32, "ghost_nb": np.bool_, "band": np.bool_,
          "color": np.float64,
-         "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64, "acc_st": np.float64}
+         "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64,
+         "acc_st": np.float64}
 VECTOR = {"x", "v", "acc", "normal", "nhat", "acc_st", "x_build"}
 
 

@@ -41,7 +41,9 @@ def nonnegative(v):
 
 
 def fmt(v):
-    return repr(v) if isinstance(v, str) else yaml.safe_dump(v, default_flow_style=True).strip().removesuffix("...").strip()
+    if isinstance(v, str):
+        return repr(v)
+    return yaml.safe_dump(v, default_flow_style=True).strip().removesuffix("...").strip()
 
 
 def _coerce(path, key: Key, value):

@@ -16,13 +16,13 @@ import numpy as np
 import yaml
 
 from . import __version__
-from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .case import build_case
+from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
 from .particles import Particles
-from .physics.pipeline import Pipeline
 from .scenes import build_particles, scene_module
+from .stages import Pipeline
 
 log = logging.getLogger("parsph.run")
 
@@ -91,7 +91,6 @@ class Simulation:
     # -- one force evaluation ------------------------------------------------------------
     def forces(self):
         s, p = self.slabs, self.parts
-        t0 = time.perf_counter()
         forced = self.force_rebuild
         rebuild = forced or self.travel >= self.skin
         if rebuild:
@@ -177,7 +176,8 @@ class Simulation:
             k = PHASES.index(what)
             score = np.where(p.phase[:n] == k, np.abs(p.rho[:n] / self.pipeline.rho0[k] - 1.0), -1.0)
         a = int(np.argmax(score)) if n else -1
-        mine = (float(score[a]), int(p.id[a]), p.x[a].tolist(), int(p.phase[a])) if n else (-np.inf, -1, [], -1)
+        mine = ((float(score[a]), int(p.id[a]), p.x[a].tolist(), int(p.phase[a])) if n
+                else (-np.inf, -1, [], -1))
         best = max(self.slabs.allgather_objects(mine), key=lambda m: m[0])
         if best[1] < 0:
             return ""

@@ -27,12 +27,12 @@ if [ ! -x "$PY" ]; then
   log "creating $VENV"
   python3 -m venv "$VENV"
 fi
-if ! "$PY" -c "import numpy, numba, mpi4py, yaml, pytest, pytest_mpi, matplotlib, scipy" 2>/dev/null; then
+if ! "$PY" -c "import numpy, numba, mpi4py, yaml, pytest, pytest_mpi, matplotlib, scipy, ruff" 2>/dev/null; then
   log "installing Python packages into $VENV"
   "$PY" -m pip install -q -U pip
   "$PY" -m pip install -q -U "setuptools>=70" wheel cython pkgconfig
   "$PY" -m pip install -q "numpy>=1.24" "numba>=0.59" "mpi4py>=3.1" "pyyaml>=6" \
-      "pytest>=7" "pytest-mpi>=0.6" "matplotlib>=3.7" "scipy>=1.10"
+      "pytest>=7" "pytest-mpi>=0.6" "matplotlib>=3.7" "scipy>=1.10" "ruff>=0.5"
 fi
 
 # 3. h5py against MPI-parallel HDF5 (PyPI's wheel has no MPI).

@@ -4,6 +4,8 @@ import json
 import os
 import shutil
 
+import numpy as np
+
 
 class RunDirError(RuntimeError):
     pass
@@ -95,3 +97,16 @@ def write_summary(run_dir, summary, is_root):
     with open(path + ".tmp", "w") as fh:
         json.dump(old, fh, indent=2)
     os.replace(path + ".tmp", path)
+
+
+def read_stats(run_dir):
+    """stats.csv as a dict of columns (numeric columns as arrays)."""
+    with open(os.path.join(run_dir, "stats.csv")) as fh:
+        rows = list(csv.DictReader(fh))
+    cols = {}
+    for k in rows[0]:
+        try:
+            cols[k] = np.array([float(r[k]) for r in rows])
+        except ValueError:
+            cols[k] = [r[k] for r in rows]
+    return cols

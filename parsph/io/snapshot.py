@@ -11,10 +11,8 @@ import os
 
 import h5py
 import numpy as np
-from mpi4py import MPI
 
 from .. import __version__
-
 
 H5PY_MPI_BUILD = ("CC=mpicc HDF5_MPI=ON HDF5_PKGCONFIG_NAME=hdf5-openmpi "
                   "pip install --force-reinstall --no-binary=h5py --no-build-isolation h5py")
@@ -67,6 +65,7 @@ def write_snapshot(path, comm, fields, attrs, compression=None):
     if size > 1:
         require_parallel_hdf5(comm)
         offset = comm.exscan(n_local) or 0
+        from mpi4py import MPI  # here, not at import: serial post reads without MPI
         total = comm.allreduce(n_local, op=MPI.SUM)
         fh = h5py.File(path + ".tmp", "w", driver="mpio", comm=comm)
     else:

@@ -2,7 +2,9 @@
 
 A temporal collection of grids, one per snapshot, each a Polyvertex
 topology on the ``/particles/x`` geometry (XY in 2D, XYZ in 3D) with every
-other dataset as a node attribute. Rank 0 rewrites the file (atomically)
+other dataset as a node attribute (vectors such as ``v`` as Vector
+attributes, 2 components in 2D). Checked with ParaView's own reader
+(``pvpython``, Xdmf3ReaderS) in tests/integration/test_paraview.py. Rank 0 rewrites the file (atomically)
 after each snapshot, so it always names files that exist.
 """
 import os
@@ -35,17 +37,11 @@ def write_xdmf(run_dir, snapshot_files):
                 if name == "x":
                     continue
                 d = grp[name]
-                center = "Vector" if d.ndim == 2 else "Scalar"
-                if d.ndim == 2 and d.shape[1] == 2:
-                    # ParaView wants 3-component vectors; 2D vectors go in as two scalars
-                    for k, comp in enumerate("xy"):
-                        attrs.append(
-                            f'<Attribute Name="{name}_{comp}" AttributeType="Scalar" Center="Node">'
-                            f'<DataItem ItemType="HyperSlab" Dimensions="{n} 1">'
-                            f'<DataItem Dimensions="3 2" Format="XML">0 {k} 1 1 {n} 1</DataItem>'
-                            f'{_item(rel, d)}</DataItem></Attribute>')
-                    continue
-                attrs.append(f'<Attribute Name="{name}" AttributeType="{center}" Center="Node">'
+                # (N, D) arrays are vector attributes: ParaView's Xdmf3 reader takes
+                # 2-component vectors from the dataset itself (it skips HyperSlab
+                # components) and shows their magnitude and components
+                kind = "Vector" if d.ndim == 2 else "Scalar"
+                attrs.append(f'<Attribute Name="{name}" AttributeType="{kind}" Center="Node">'
                              f'{_item(rel, d)}</Attribute>')
             geom = "XY" if dim == 2 else "XYZ"
             grids.append(

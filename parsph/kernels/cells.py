@@ -17,7 +17,6 @@ the cells (count, then fill) so that threads never write the same place.
 import numpy as np
 from numba import njit, prange
 
-
 # cells of edge support/2 searched 2 cells out: 5^dim cells hold about 30 % (2D) to
 # 40 % (3D) fewer candidates than the 3^dim cells of edge support
 REACH = 2
@@ -114,7 +113,7 @@ def _neighbour_cells(flat, shape, periodic, reach, length, out, shift):
         rem //= shape[d]
     side = 2 * reach + 1
     total = 1
-    for d in range(dim):
+    for _ in range(dim):
         total *= side
     for k in range(total):
         rest = k

@@ -46,8 +46,8 @@ def run_metrics(run_dir):
     Returns {"quantity", "measured", "exact", "error"} (error relative to exact).
     The drop's jump is averaged over the snapshots of the second half of the run.
     """
+    from ..io.rundir import read_stats
     from ..io.snapshot import list_snapshots, read_snapshot
-    from .report import read_stats
 
     with open(os.path.join(run_dir, "case.yaml")) as fh:
         case = yaml.safe_load(fh)

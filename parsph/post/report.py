@@ -27,29 +27,15 @@ and adds to ``summary.json``: ``breakup_time_plus`` (null without break-up),
 validation scenes (drop, taylor_green) ``analytic``: the measured quantity
 against its analytic value (:mod:`parsph.post.analytic`).
 """
-import csv
 import json
 import os
 
 import numpy as np
-
 import yaml
 
+from ..io.rundir import read_stats
 from ..io.snapshot import SnapshotReader, list_snapshots, read_snapshot, read_snapshot_rows
 from . import analytic, breakup, droplets, grid, isosurface
-
-
-def read_stats(run_dir):
-    """stats.csv as a dict of columns (numeric columns as arrays)."""
-    with open(os.path.join(run_dir, "stats.csv")) as fh:
-        rows = list(csv.DictReader(fh))
-    cols = {}
-    for k in rows[0]:
-        try:
-            cols[k] = np.array([float(r[k]) for r in rows])
-        except ValueError:
-            cols[k] = [r[k] for r in rows]
-    return cols
 
 
 def _reference_curves(run_dirs):

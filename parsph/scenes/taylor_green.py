@@ -4,7 +4,6 @@ u = -U cos(k x) sin(k y), v = U sin(k x) cos(k y), k = 2 pi n / L; the
 analytic solution decays as exp(-2 nu k^2 t), the kinetic energy as
 exp(-4 nu k^2 t) (reference.json). All particles are phase 1 (liquid).
 """
-import math
 
 import numpy as np
 

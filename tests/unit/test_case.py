@@ -10,7 +10,7 @@ import pytest
 
 from parsph.case import CaseError, build_case, load_case
 
-from ..conftest import CASES, SHARED
+from ..conftest import CASES, DATA
 
 RP = {"scene": "rayleigh_plateau", "dim": 2}
 
@@ -79,7 +79,7 @@ def test_all_shipped_cases_load():
 def test_3d_particle_counts_match_reference():
     from parsph.scenes.lattice import lattice
     from parsph.scenes.rayleigh_plateau import liquid_mask
-    ref = json.load(open(os.path.join(SHARED, "reference.json")))["rayleigh_plateau"]["3d"]["particles"]
+    ref = json.load(open(os.path.join(DATA, "reference.json")))["rayleigh_plateau"]["3d"]["particles"]
     c = load_case(os.path.join(CASES, "rp3d_L64.yaml"))
     x, _ = lattice(3, c.derived.n_side, c.derived.dr, 0.0, 1.0)
     assert len(x) == ref["L_over_h_64"]["total"]

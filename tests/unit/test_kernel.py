@@ -23,7 +23,8 @@ def test_gradient_matches_derivative(dim):
     c = normalisation(dim, h)
     for r in (0.01, 0.3, 0.7, 0.99):
         eps = 1e-6
-        dw = (kernel_values(np.array([r + eps]), h, c)[0] - kernel_values(np.array([r - eps]), h, c)[0]) / (2 * eps)
+        dw = (kernel_values(np.array([r + eps]), h, c)[0]
+              - kernel_values(np.array([r - eps]), h, c)[0]) / (2 * eps)
         # grad W = F r_vec  =>  dW/dr = F r
         assert f_of_r2(r * r, 1 / h, c) * r == pytest.approx(dw, rel=1e-6)
 

@@ -1,6 +1,6 @@
 """Each scene gets only the stages and terms it needs."""
 from parsph.case import build_case
-from parsph.physics.pipeline import Pipeline
+from parsph.stages import Pipeline
 
 
 def test_single_phase_runs_no_surface_terms():

@@ -1,4 +1,4 @@
-"""The stage pipeline of one step, assembled once from the case.
+"""The stage pipeline of one step, assembled once from the case (above the kernels).
 
 | stage | computes                            | ghosts need     |
 |-------|-------------------------------------|-----------------|
@@ -22,10 +22,10 @@ import logging
 
 import numpy as np
 
-from ..kernels import pairloops
-from ..kernels.wendland import normalisation
-from .surface_tension import normal_threshold
-from .viscosity import harmonic_viscosity
+from .kernels import pairloops
+from .kernels.wendland import normalisation
+from .physics.surface_tension import normal_threshold
+from .physics.viscosity import harmonic_viscosity
 
 log = logging.getLogger(__name__)
 
