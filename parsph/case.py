@@ -25,6 +25,8 @@ from .schema import REQUIRED, CaseError, Key, nonnegative, positive, validate_bl
 
 __all__ = ["CaseError", "Case", "build_case", "load_case", "apply_overrides", "read_yaml", "SCHEMA"]
 SCENES = tuple(SCENE_MODULES)
+# the largest time-step coefficients documented as stable (integrator.py)
+STABLE_NUMBERS = {"cfl": 1.0, "viscous_number": 0.5, "capillary_number": 1.0, "force_number": 1.0}
 OUTPUT_FIELDS = ("x", "v", "rho", "p", "phase", "id", "color")
 # Verlet skin of the neighbour lists in units of h. 0.3 h adds ~33 % (2D) /
 # ~48 % (3D) candidates, which only the neighbour build and the density pass
@@ -63,10 +65,12 @@ SCHEMA: dict = {
         "end": Key("float", 2.0, positive, "> 0 (units of t_c)"),
         "output_every": Key("float", 0.1, positive, "> 0 (units of t_c)"),
         "max_steps": Key("int", None, positive, "a positive integer or null", nullable=True),
-        "cfl": Key("float", 0.25, lambda v: 0 < v <= 1, "in (0, 1]"),
-        "viscous_number": Key("float", 0.125, lambda v: 0 < v <= 0.5, "in (0, 0.5]"),
-        "capillary_number": Key("float", 0.25, lambda v: 0 < v <= 1, "in (0, 1]"),
-        "force_number": Key("float", 0.25, lambda v: 0 < v <= 1, "in (0, 1]"),
+        # the time-step coefficients (integrator.py); above STABLE_NUMBERS the run
+        # warns that it is past the documented stability limit (stability experiments)
+        "cfl": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
+        "viscous_number": Key("float", 0.125, lambda v: 0 < v <= 2, "in (0, 2]; stable up to 0.5"),
+        "capillary_number": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
+        "force_number": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
         "stats_every": Key("int", 20, positive, "a positive integer (steps)"),
         "progress_seconds": Key("float", 5.0, positive, "> 0 (seconds)"),
     },

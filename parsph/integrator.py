@@ -63,45 +63,63 @@ class TimeStep:
         force = self.force_number * math.sqrt(self.h / amax) if amax > 0 else math.inf
         return np.array([acoustic, self.dt_viscous, self.dt_capillary, force])
 
-    def local_state(self, v, acc, rho, phase, rho0):
+    def local_state(self, x, v, acc, rho, phase, rho0, box):
         """The four limits and the health of this rank's owned particles, as one
-        array for one global minimum: [4 limits, -max density error of the gas,
-        -max density error of the liquid, -count of non-finite values, -max speed].
+        array for one global minimum: the 4 limits, then negated: the density
+        error of the gas and of the liquid, the count of non-finite values, the
+        count of particles outside the box, the speed of the gas and of the
+        liquid (see :func:`step_health`).
         """
-        vmax, amax, err_g, err_l, bad = step_health(v, acc, rho, phase, rho0)
-        return np.concatenate([self._limits(vmax, amax), [-err_g, -err_l, -bad, -vmax]])
+        h = step_health(x, v, acc, rho, phase, rho0, box)
+        vmax = max(h[0], h[1])
+        return np.concatenate([self._limits(vmax, h[2]), -np.asarray(h[3:] + h[:2])])
 
 
 @njit(cache=True)
-def step_health(v, acc, rho, phase, rho0):
-    """(max |v|, max |a|, max density error of phase 0 and of phase 1, number of
-    non-finite entries) over the owned particles, in one pass: what the time
-    step and the per-step checks need."""
-    vm = 0.0
+def step_health(x, v, acc, rho, phase, rho0, box):
+    """One pass over the owned particles for the time step and the per-step checks.
+
+    Returns (max |v| of phase 0, max |v| of phase 1, max |a|, max density error
+    of phase 0 and of phase 1, number of particles with a non-finite value,
+    number of particles further than one box length ``box`` outside [0, box)
+    in any direction: periodic wrapping would fold them back silently).
+    Particles with non-finite values are left out of the maxima.
+    """
+    v0 = 0.0
+    v1 = 0.0
     am = 0.0
     e0 = 0.0
     e1 = 0.0
     bad = 0
+    out = 0
     for a in range(v.shape[0]):
         sv = 0.0
         sa = 0.0
+        outside = False
         for d in range(v.shape[1]):
             sv += v[a, d] * v[a, d]
             sa += acc[a, d] * acc[a, d]
+            if x[a, d] < -box or x[a, d] >= 2.0 * box:
+                outside = True
         e = abs(rho[a] / rho0[phase[a]] - 1.0)
         if not (math.isfinite(sv) and math.isfinite(sa) and math.isfinite(e)):
             bad += 1
             continue
-        if sv > vm:
-            vm = sv
+        if outside:
+            out += 1
         if sa > am:
             am = sa
         if phase[a] == 1:
             if e > e1:
                 e1 = e
-        elif e > e0:
-            e0 = e
-    return math.sqrt(vm), math.sqrt(am), e0, e1, float(bad)
+            if sv > v1:
+                v1 = sv
+        else:
+            if e > e0:
+                e0 = e
+            if sv > v0:
+                v0 = sv
+    return math.sqrt(v0), math.sqrt(v1), math.sqrt(am), e0, e1, float(bad), float(out)
 
 
 def effective_viscosity(mu_l, rho_l, mu_g, rho_g, two_phase):

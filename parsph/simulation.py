@@ -8,15 +8,13 @@ global dt; stats, snapshots and checkpoints at their times.
 import logging
 import math
 import os
-import signal
-import threading
 import time
 
 import numpy as np
 import yaml
 
-from . import __version__
-from .case import build_case
+from . import __version__, driver
+from .case import STABLE_NUMBERS, build_case
 from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
@@ -33,6 +31,10 @@ class RunFailed(RuntimeError):
 
 # a density error (either phase) above this is a blown-up run, not weak compressibility
 BLOWUP_DENSITY_ERROR = 0.5
+# a particle faster than this fraction of its phase's sound speed: not weakly compressible
+MACH_LIMIT = 0.5
+# a time step below this fraction of the run's first: a runaway, not a flow
+DT_COLLAPSE = 1e-3
 PHASES = ("gas", "liquid")
 
 
@@ -71,6 +73,7 @@ class Simulation:
         self.max_density_error = np.zeros(2)
         self.target_warned = [False, False]
         self.max_speed = 0.0
+        self.dt0 = None                # the first time step of this process (the collapse check)
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
             self.travel = float(state["travel"])
@@ -126,40 +129,74 @@ class Simulation:
 
     def global_dt(self, check=True):
         """(dt, binding limit) from one global reduction that also checks the
-        state of this step: non-finite values and each phase's density error
-        (a WARNING when the target is first exceeded, RunFailed past the
-        blow-up limit). ``check=False`` right after a restart, whose state was
-        checked before it was written and whose densities are not yet computed."""
-        p, n = self.parts, self.parts.n_owned
-        red = self.slabs.min(self.steps.local_state(p.v[:n], p.acc[:n], p.rho[:n], p.phase[:n],
-                                                    self.pipeline.rho0))
+        state of this step (:meth:`check_step`). ``check=False`` right after a
+        restart, whose state was checked before it was written and whose
+        densities are not yet computed."""
+        p, n, d = self.parts, self.parts.n_owned, self.case.derived
+        red = self.slabs.min(self.steps.local_state(p.x[:n], p.v[:n], p.acc[:n], p.rho[:n],
+                                                    p.phase[:n], self.pipeline.rho0, d.L))
         self.limits = red[:4]
-        if not check:
-            return choose(self.limits)
-        err = -red[4:6]
-        bad, self.max_speed = -red[6], -red[7]
+        dt, limit = choose(self.limits)
+        if self.dt0 is None:
+            self.dt0 = dt
+        if check:
+            self.check_step(-red[4:6], -red[6], -red[7], -red[8:10], dt, limit)
+        return dt, limit
+
+    def check_step(self, err, n_bad, n_out, speed, dt, limit):
+        """Every step: non-finite values, particles outside the box, speeds past
+        MACH_LIMIT of a phase's sound speed, density errors past the blow-up limit
+        (RunFailed, with the worst particle and the knob to turn), a time step
+        collapsed below DT_COLLAPSE of the run's first, and the density-error
+        target (a WARNING the first time each phase exceeds it)."""
+        d = self.case.derived
+        when = f"at step {self.step} (t+ {self.t_plus:.4f})"
+        self.checked_limit = limit
         self.density_error = err
+        self.max_speed = float(max(speed))
         np.maximum(self.max_density_error, err, out=self.max_density_error)
-        if bad > 0:
-            raise RunFailed(f"{int(bad)} particle(s) with non-finite velocity, acceleration or "
-                            f"density at step {self.step} (t+ {self.t_plus:.4f})"
-                            f"{self._locate('nonfinite')}; likely cause: a time step past its "
-                            "stability limit (lower time.cfl) or a sound speed too low for the flow")
-        target = self.case.derived.density_error_target
-        for k in (1, 0) if self.case.derived.two_phase else (1,):
+        if n_bad > 0:
+            raise RunFailed(f"{int(n_bad)} particle(s) with a non-finite velocity, acceleration or "
+                            f"density {when}{self._locate('nonfinite')}; likely cause: a time step "
+                            f"past its stability limit (lower {self._knob()}) or a sound speed too "
+                            "low for the flow")
+        if n_out > 0:
+            raise RunFailed(f"{int(n_out)} particle(s) more than one box length outside the box "
+                            f"{when}{self._locate('outside')}; likely cause: a runaway particle "
+                            "(lower time.cfl; check the initial velocities)")
+        phases = (1, 0) if d.two_phase else (1,)
+        sound = (d.sound_speed_g, d.sound_speed_l)
+        for k in phases:
+            if speed[k] > MACH_LIMIT * sound[k]:
+                raise RunFailed(
+                    f"{PHASES[k]} particle at speed {speed[k]:.4g} > {MACH_LIMIT} x its sound speed "
+                    f"{sound[k]:.4g} {when}{self._locate('speed_' + PHASES[k])}: weak compressibility no "
+                    f"longer holds; likely cause: a blow-up or spurious currents (lower {self._knob()}, "
+                    "raise flow.sound_speed_l)")
+        for k in phases:
             if err[k] > BLOWUP_DENSITY_ERROR:
                 raise RunFailed(
-                    f"{PHASES[k]} density error {err[k]:.3g} > {BLOWUP_DENSITY_ERROR} at step "
-                    f"{self.step} (t+ {self.t_plus:.4f}){self._locate(PHASES[k])}: the run blew up; "
-                    "likely cause: a sound speed too low for the flow (raise flow.sound_speed_l or "
-                    "lower flow.density_error_target) or a time step too large (lower time.cfl)")
+                    f"{PHASES[k]} density error {err[k]:.3g} > {BLOWUP_DENSITY_ERROR} {when}"
+                    f"{self._locate(PHASES[k])}: the run blew up; likely cause: a sound speed too low "
+                    "for the flow (raise flow.sound_speed_l or lower flow.density_error_target) or a "
+                    f"time step too large (lower {self._knob()})")
+        if dt < DT_COLLAPSE * self.dt0:
+            raise RunFailed(f"time step {dt:.3g} ({limit}) fell below {DT_COLLAPSE:g} of the run's "
+                            f"first, {self.dt0:.3g}, {when}; the run would crawl; likely cause: a "
+                            "runaway particle (see max_speed in stats.csv; lower time.cfl)")
+        target = d.density_error_target
+        for k in phases:
             if err[k] > target and not self.target_warned[k]:
                 self.target_warned[k] = True
-                log.warning("%s density error %.3g %% exceeds flow.density_error_target = %.3g %% at "
-                            "step %d (t+ %.4f); the run is outside its accuracy envelope (raise "
-                            "flow.sound_speed_l, or leave it null to derive it from the target)",
-                            PHASES[k], 100 * err[k], 100 * target, self.step, self.t_plus)
-        return choose(self.limits)
+                log.warning("%s density error %.3g %% exceeds flow.density_error_target = %.3g %% %s; "
+                            "the run is outside its accuracy envelope (raise flow.sound_speed_l, or "
+                            "leave it null to derive it from the target)",
+                            PHASES[k], 100 * err[k], 100 * target, when)
+
+    def _knob(self):
+        """The case key of the time-step limit that bound the step that led here."""
+        limit = self.dt_limit or getattr(self, "checked_limit", None) or "acoustic"
+        return {"acoustic": "time.cfl"}.get(limit, f"time.{limit}_number")
 
     @property
     def t_plus(self):
@@ -172,6 +209,12 @@ class Simulation:
             bad = ~(np.isfinite(p.v[:n]).all(axis=1) & np.isfinite(p.acc[:n]).all(axis=1)
                     & np.isfinite(p.rho[:n]))
             score = bad.astype(float)
+        elif what == "outside":
+            L = self.case.derived.L
+            score = np.maximum(-p.x[:n] - L, p.x[:n] - 2 * L).max(axis=1) if n else np.zeros(0)
+        elif what.startswith("speed_"):
+            k = PHASES.index(what[6:])
+            score = np.where(p.phase[:n] == k, np.sqrt((p.v[:n] ** 2).sum(axis=1)), -1.0)
         else:
             k = PHASES.index(what)
             score = np.where(p.phase[:n] == k, np.abs(p.rho[:n] / self.pipeline.rho0[k] - 1.0), -1.0)
@@ -265,9 +308,9 @@ def _start(case, slabs, run_dir, overwrite, restart):
     """A fresh Simulation, or one continued from a checkpoint (``restart``)."""
     s = slabs
     if restart is None:
-        rundir.prepare(run_dir, case.to_yaml(), overwrite, s.is_root(), s.comm)
+        rundir.prepare(run_dir, case.to_yaml(), overwrite, s.is_root(), s)
         return Simulation(case, slabs), None
-    rundir.require_existing(run_dir, s.comm)
+    rundir.require_existing(run_dir, s)
     path = None
     err = None
     if s.is_root():
@@ -278,7 +321,7 @@ def _start(case, slabs, run_dir, overwrite, restart):
     path, err = s.root_decides((path, err))
     if err:
         raise checkpoint.CheckpointError(err)
-    init, state = checkpoint.read_share(path, s.comm)
+    init, state = checkpoint.read_share(path, s)
     old = build_case(yaml.safe_load(state["case"]))
     if old.derived != case.derived or old.scene != case.scene or old.flow != case.flow:
         raise checkpoint.CheckpointError(
@@ -287,19 +330,61 @@ def _start(case, slabs, run_dir, overwrite, restart):
     return Simulation(case, slabs, init=init, state=state), path
 
 
-def run(case, slabs, run_dir, overwrite=False, restart=None):
-    """Run ``case`` to time.end (or max_steps); returns the summary dict.
+class Outputs:
+    """Snapshots, checkpoints and stats rows of one run, and what they cost."""
 
-    ``restart`` ('latest' or a checkpoint path) continues the run in ``run_dir``.
-    """
-    c, d, s = case, case.derived, slabs
-    root = s.is_root()
-    wall0 = time.perf_counter()
-    snapshot.require_parallel_hdf5(s.comm)
-    sim, restart_path = _start(case, slabs, run_dir, overwrite, restart)
+    def __init__(self, sim, run_dir, stats_writer, wall0):
+        self.sim, self.run_dir, self.stats, self.wall0 = sim, run_dir, stats_writer, wall0
+        self.bytes, self.seconds = 0, 0.0
+
+    def snapshot(self):
+        sim, s = self.sim, self.sim.slabs
+        if sim.case.output.snapshots:
+            t1 = time.perf_counter()
+            path = snapshot.snapshot_path(self.run_dir, sim.n_out)
+            snapshot.write_snapshot(path, s, sim.snapshot_fields(), sim.loop_state(),
+                                    compression=sim.case.output.compression)
+            self.seconds += time.perf_counter() - t1
+            if s.is_root():
+                self.bytes += os.path.getsize(path)
+                xdmf.write_xdmf(self.run_dir, snapshot.list_snapshots(self.run_dir))
+        sim.n_out += 1
+
+    def checkpoint(self):
+        sim, s = self.sim, self.sim.slabs
+        t1 = time.perf_counter()
+        path = checkpoint.write_checkpoint(self.run_dir, s, sim.parts, sim.loop_state(),
+                                           sim.case.checkpoint.keep)
+        if s.is_root():
+            log.info("checkpoint %s (%.3g MB in %.2f s)", os.path.basename(path),
+                     os.path.getsize(path) / 1e6, time.perf_counter() - t1)
+
+    def diagnostic(self):
+        """Every field of the failing step, for a look at what went wrong (collective)."""
+        sim, s = self.sim, self.sim.slabs
+        p, n = sim.parts, sim.parts.n_owned
+        fields = {"x": p.x[:n], "v": p.v[:n], "acc": p.acc[:n], "rho": p.rho[:n], "p": p.p[:n],
+                  "phase": p.phase[:n], "id": p.id[:n]}
+        path = os.path.join(self.run_dir, "diagnostics", f"failed_step_{sim.step:09d}.h5")
+        if s.is_root():
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+        s.barrier()
+        snapshot.write_snapshot(path, s, fields, sim.loop_state())
+        return path
+
+    def stats_row(self):
+        st = self.sim.stats()
+        st["wall_seconds"] = time.perf_counter() - self.wall0
+        self.stats.row(st)
+        self.sim.check_health(st)
+        return st
+
+
+def _log_start(sim, restart_path):
+    c, d, s = sim.case, sim.case.derived, sim.slabs
     if restart_path:
         log.info("restart from %s at step %d (t+ %.4f) on %d rank(s)", restart_path, sim.step,
-                 sim.t / d.t_c, s.size)
+                 sim.t_plus, s.size)
     log.info("scene %s, dim %d, %d particles on %d rank(s); h = %.5g, dr = %.5g, t_c = %.5g",
              c.scene, c.dim, sim.n_global, s.size, d.h, d.dr, d.t_c)
     log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g), set by %s; rule for density "
@@ -309,27 +394,50 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
     if "initial_velocity" in c.params:
         log.info("initial velocity: %s", c.params["initial_velocity"])
     log.info("stages: %s", sim.pipeline.describe())
-    stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), root,
+    for key, stable in STABLE_NUMBERS.items():
+        if getattr(c.time, key) > stable:
+            log.warning("time.%s = %g is past its stability limit %g: expect the run to fail",
+                        key, getattr(c.time, key), stable)
+
+
+def _progress_line(sim, loop0, steps0, t_end):
+    def line():
+        now = time.perf_counter()
+        rate = (sim.step - steps0) * sim.n_global / max(now - loop0, 1e-300)
+        steps_left = (t_end - sim.t) / max(sim.dt, 1e-300)
+        eta = steps_left * sim.n_global / max(rate, 1e-300)
+        s = sim.slabs
+        extra = f"  imbalance {100 * s.imbalance:.1f} %" if s.size > 1 else ""
+        return (f"step {sim.step}  t+ {sim.t_plus:.4f}  dt {sim.dt:.3g} ({sim.dt_limit})  "
+                f"{rate:.3g} particle-steps/s  ETA {_hms(eta)}{extra}")
+    return line
+
+
+def run(case, slabs, run_dir, overwrite=False, restart=None):
+    """Run ``case`` to time.end (or max_steps); returns the summary dict.
+
+    ``restart`` ('latest' or a checkpoint path) continues the run in ``run_dir``.
+    The loop is a :class:`parsph.driver.Driver` with the handlers of this run.
+    """
+    c, d, s = case, case.derived, slabs
+    wall0 = time.perf_counter()
+    snapshot.require_parallel_hdf5(s)
+    sim, restart_path = _start(case, slabs, run_dir, overwrite, restart)
+    _log_start(sim, restart_path)
+    stats = rundir.StatsWriter(f"{run_dir}/stats.csv", sim.stats_columns(), s.is_root(),
                                resume_step=sim.step if restart_path else None)
     wall0 -= stats.wall_offset
+    out = Outputs(sim, run_dir, stats, wall0)
     t_end = c.time.end * d.t_c
-    out_dt = c.time.output_every * d.t_c
-    max_steps = c.time.max_steps or 10 ** 12
     ck = c.checkpoint
-    status = "completed"
     summary = {"scene": c.scene, "dim": c.dim, "n_particles": sim.n_global, "n_ranks": s.size,
                "version": __version__}
-    io_bytes, io_seconds = 0, 0.0
     loop0 = None
     steps0 = sim.step
     failure = None
-    # SIGTERM (Slurm's warning before the time limit, or a kill) ends the run at
-    # the next 10-step mark with a checkpoint and summary.json, so nothing is lost;
-    # rank 0's flag decides, broadcast, so every rank stops at the same step
-    caught = []
-    old_handler = None
-    if threading.current_thread() is threading.main_thread():
-        old_handler = signal.signal(signal.SIGTERM, lambda signum, frame: caught.append(signum))
+    checkpoints = driver.CheckpointHandler(ck.every_steps, ck.every_minutes, out.checkpoint)
+    sigterm = driver.SignalStop(checkpoints)
+    sigterm.install()
     try:
         t0 = time.perf_counter()
         if restart_path is None:
@@ -339,90 +447,37 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
         sim.dt, sim.dt_limit = sim.global_dt(check=restart_path is None)
         log.info("time step %.4g (binding limit: %s); limits acoustic/viscous/capillary/force "
                  "= %s", sim.dt, sim.dt_limit, " / ".join(f"{v:.3g}" for v in sim.limits))
-
-        def output():
-            nonlocal io_bytes, io_seconds
-            if c.output.snapshots:
-                t1 = time.perf_counter()
-                path = snapshot.snapshot_path(run_dir, sim.n_out)
-                snapshot.write_snapshot(path, s.comm, sim.snapshot_fields(), sim.loop_state(),
-                                        compression=c.output.compression)
-                io_seconds += time.perf_counter() - t1
-                if root:
-                    io_bytes += os.path.getsize(path)
-                    xdmf.write_xdmf(run_dir, snapshot.list_snapshots(run_dir))
-            sim.n_out += 1
-
-        def save_checkpoint():
-            t1 = time.perf_counter()
-            path = checkpoint.write_checkpoint(run_dir, s.comm, sim.parts, sim.loop_state(), ck.keep)
-            if root:
-                log.info("checkpoint %s (%.3g MB in %.2f s)", os.path.basename(path),
-                         os.path.getsize(path) / 1e6, time.perf_counter() - t1)
-
-        def log_stats():
-            st = sim.stats()
-            st["wall_seconds"] = time.perf_counter() - wall0
-            stats.row(st)
-            sim.check_health(st)
-            return st
-
         if restart_path is None:
-            log_stats()
-            output()
+            out.stats_row()
+            out.snapshot()
         loop0 = time.perf_counter()
-        last_progress = last_ckpt = loop0
         steps0 = sim.step
-        while sim.t < t_end * (1 - 1e-12) and sim.step < max_steps:
-            t_next = min(sim.n_out * out_dt, t_end)
-            dt = min(sim.dt, t_next - sim.t)
-            sim.advance(dt)
-            sim.dt, sim.dt_limit = sim.global_dt()
-            reached = sim.t >= t_next * (1 - 1e-12)
-            if sim.step % c.time.stats_every == 0 or reached:
-                log_stats()
-            if reached:
-                output()
-            now = time.perf_counter()
-            due = ck.every_steps is not None and sim.step % ck.every_steps == 0
-            stop = False
-            if sim.step % 10 == 0:
-                # rank 0's clock and signal flag decide, in one broadcast, so that
-                # every rank checkpoints and stops at the same step
-                clock = ck.every_minutes is not None and now - last_ckpt >= 60.0 * ck.every_minutes
-                clock, stop = s.root_decides((bool(clock), bool(caught)))
-                due = due or clock
-            if due:
-                save_checkpoint()
-                last_ckpt = time.perf_counter()
-            if stop:
-                status = (f"interrupted by SIGTERM at step {sim.step} (t+ {sim.t / d.t_c:.4f}); "
-                          "continue with --restart latest")
-                log.warning("%s", status)
-                if not due:
-                    save_checkpoint()
-                break
-            if now - last_progress >= c.time.progress_seconds:
-                last_progress = now
-                done = sim.step - steps0
-                rate = done * sim.n_global / (now - loop0)
-                steps_left = (t_end - sim.t) / max(sim.dt, 1e-300)
-                eta = steps_left * sim.n_global / max(rate, 1e-300)
-                extra = f"  imbalance {100 * s.imbalance:.1f} %" if s.size > 1 else ""
-                log.info("step %d  t+ %.4f  dt %.3g (%s)  %.3g particle-steps/s  ETA %s%s",
-                         sim.step, sim.t / d.t_c, sim.dt, sim.dt_limit, rate, _hms(eta), extra)
+        checkpoints.last = loop0
+        end, max_steps = driver.EndTime(t_end), driver.MaxSteps(c.time.max_steps)
+        loop = driver.Driver(
+            sim, [end, max_steps],
+            [driver.StatsHandler(c.time.stats_every, out.stats_row),
+             driver.SnapshotHandler(out.snapshot), checkpoints, sigterm,
+             driver.ProgressHandler(c.time.progress_seconds, _progress_line(sim, loop0, steps0, t_end),
+                                    now=loop0)],
+            driver.OutputTimes(c.time.output_every * d.t_c, t_end), s.root_decides)
+        status = loop.run()
+        if status != "completed":
+            log.warning("%s", status)
         stepped = sim.step > steps0 or restart_path is None
-        if sim.step >= max_steps and sim.t < t_end * (1 - 1e-12):
-            log.info("stopped at time.max_steps = %d (t+ %.4f)%s", max_steps, sim.t / d.t_c,
+        if max_steps.reached(sim) and not end.reached(sim):
+            log.info("stopped at time.max_steps = %d (t+ %.4f)%s", max_steps.max_steps, sim.t_plus,
                      "" if stepped else "; the checkpoint was already there, nothing to do")
             if stepped:         # a restart that takes no step has no forces to report
-                log_stats()
+                out.stats_row()
         if ck.at_end and stepped and status == "completed":
-            save_checkpoint()
+            out.checkpoint()
     except RunFailed as exc:
-        # decided on globally reduced stats: every rank is here, collectives are safe
+        # decided on globally reduced values: every rank is here, collectives are safe
+        path = out.diagnostic()
         status = f"failed: {exc}"
-        log.error("run failed: %s", exc)
+        log.error("run failed: %s; the fields of that step are in %s, the last checkpoint "
+                  "(if any) holds the last checked state", exc, os.path.relpath(path, run_dir))
         failure = exc
     except Exception:
         # possibly this rank alone: no collective from here (the other ranks are
@@ -430,11 +485,10 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
         stats.close()
         raise
     finally:
-        if old_handler is not None:
-            signal.signal(signal.SIGTERM, old_handler)
+        sigterm.uninstall()
     stats.close()
     summary = _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
-                      io_bytes, io_seconds, restart_path)
+                      out.bytes, out.seconds, restart_path)
     if failure is not None:
         raise failure
     return summary

@@ -17,6 +17,7 @@ import re
 import h5py
 import numpy as np
 
+from . import communicator
 from .snapshot import write_snapshot
 
 CARRIED = ("x", "v", "acc", "x_build", "phase", "id")
@@ -33,6 +34,7 @@ def checkpoint_dir(run_dir):
 
 def write_checkpoint(run_dir, comm, parts, state, keep):
     """Write one checkpoint of the owned particles and ``state``; prune to ``keep``."""
+    comm = communicator(comm)
     d = checkpoint_dir(run_dir)
     if comm.Get_rank() == 0:
         os.makedirs(d, exist_ok=True)
@@ -78,6 +80,7 @@ def resolve(run_dir, which):
 
 def read_share(path, comm):
     """This rank's equal share of the rows of a checkpoint, and its state attributes."""
+    comm = communicator(comm)
     rank, size = comm.Get_rank(), comm.Get_size()
     with h5py.File(path, "r") as fh:
         total = fh["particles/x"].shape[0]

@@ -6,6 +6,8 @@ import shutil
 
 import numpy as np
 
+from . import communicator
+
 
 class RunDirError(RuntimeError):
     pass
@@ -13,6 +15,7 @@ class RunDirError(RuntimeError):
 
 def prepare(run_dir, case_yaml, overwrite, is_root, comm):
     """Create RUN_DIR (refusing to clobber a previous run unless ``overwrite``)."""
+    comm = communicator(comm)
     err = None
     if is_root:
         if os.path.exists(os.path.join(run_dir, "summary.json")) or os.path.isdir(
@@ -79,6 +82,7 @@ class StatsWriter:
 
 def require_existing(run_dir, comm):
     """A restart continues a run directory that must exist."""
+    comm = communicator(comm)
     ok = comm.bcast(os.path.isdir(run_dir) if comm.Get_rank() == 0 else None, root=0)
     if not ok:
         raise RunDirError(f"--restart: run directory {run_dir!r} not found")

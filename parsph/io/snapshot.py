@@ -13,6 +13,7 @@ import h5py
 import numpy as np
 
 from .. import __version__
+from . import communicator
 
 H5PY_MPI_BUILD = ("CC=mpicc HDF5_MPI=ON HDF5_PKGCONFIG_NAME=hdf5-openmpi "
                   "pip install --force-reinstall --no-binary=h5py --no-build-isolation h5py")
@@ -24,6 +25,7 @@ class ParallelIOError(RuntimeError):
 
 def require_parallel_hdf5(comm):
     """Stop a multi-rank run at start-up when h5py cannot write collectively."""
+    comm = communicator(comm)
     if comm.Get_size() > 1 and not h5py.get_config().mpi:
         raise ParallelIOError(
             f"h5py {h5py.__version__} was built without MPI, so {comm.Get_size()} ranks cannot "
@@ -54,12 +56,13 @@ def write_snapshot(path, comm, fields, attrs, compression=None):
     Parameters
     ----------
     path : str
-    comm : mpi4py communicator (all ranks call this)
+    comm : the decomposition (or an mpi4py communicator); all ranks call this
     fields : dict name -> array (first axis: this rank's particles)
     attrs : dict of root attributes
     compression : None or a gzip level 1-9 (chunked datasets; with several
         ranks the writes are collective, as parallel HDF5 requires for filters)
     """
+    comm = communicator(comm)
     n_local = len(next(iter(fields.values()))) if fields else 0
     size = comm.Get_size()
     if size > 1:

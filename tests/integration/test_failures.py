@@ -1,0 +1,108 @@
+"""A run that goes wrong stops with one clear message, a diagnostic snapshot, its
+last good checkpoint kept, summary.json 'failed: ...' and a non-zero exit on every
+rank; bad input stops before the solver with exit status 2."""
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from parsph.simulation import RunFailed
+
+from ..helpers import make_sim
+from .test_cli import MPI_ENV
+
+DROP = {"scene": "drop", "dim": 2, "resolution": {"L_over_h": 16}}
+
+
+def _failing(sim, mutate):
+    sim.forces()
+    sim.global_dt()
+    mutate(sim.parts)
+    with pytest.raises(RunFailed) as e:
+        sim.global_dt()
+    return str(e.value)
+
+
+def test_nan_is_caught_at_once_with_the_particle():
+    _, sim = make_sim(DROP)
+
+    def nan(p):
+        p.v[7, 1] = np.nan
+    msg = _failing(sim, nan)
+    assert "non-finite" in msg and f"id {sim.parts.id[7]}" in msg and "time.cfl" in msg
+
+
+def test_a_particle_far_outside_the_box_is_caught():
+    _, sim = make_sim(DROP)
+
+    def push(p):
+        p.x[3, 0] = 5.0
+    msg = _failing(sim, push)
+    assert "outside the box" in msg and f"id {sim.parts.id[3]}" in msg
+
+
+def test_a_particle_past_half_its_sound_speed_is_caught():
+    case, sim = make_sim(DROP)
+
+    def kick(p):
+        p.v[11, 0] = 0.6 * (case.derived.sound_speed_l if p.phase[11] else case.derived.sound_speed_g)
+    msg = _failing(sim, kick)
+    assert "0.5 x its sound speed" in msg and f"id {sim.parts.id[11]}" in msg
+
+
+def test_gas_density_blow_up_is_caught_too():
+    _, sim = make_sim(DROP)
+
+    def squeeze(p):
+        gas = np.nonzero(p.phase[:p.n_owned] == 0)[0][0]
+        p.rho[gas] *= 1.8
+    msg = _failing(sim, squeeze)
+    assert msg.startswith("gas density error") and "flow.sound_speed_l" in msg
+
+
+def _cli(tmp_path, overrides, ranks=2):
+    case = tmp_path / "case.yaml"
+    case.write_text(f"scene: drop\ndim: 2\nresolution: {{L_over_h: 16}}\noutput: {{dir: {tmp_path}/run}}\n")
+    cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m", "parsph", str(case)]
+    for o in overrides:
+        cmd += ["--set", o]
+    return subprocess.run(cmd, env=MPI_ENV, capture_output=True, text=True, timeout=300)
+
+
+def test_absurd_sound_speed_fails_cleanly_on_every_rank_and_keeps_the_checkpoint(tmp_path):
+    r = _cli(tmp_path, ["flow.sound_speed_l=2", "checkpoint.every_steps=2", "time.end=1",
+                        "time.cfl=1"])
+    assert r.returncode == 1, r.stderr[-2000:]
+    assert r.stderr.count("parsph: run failed:") == 1          # one message, from rank 0
+    assert "flow.sound_speed_l" in r.stderr and "worst particle" in r.stderr
+    run = tmp_path / "run"
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["status"].startswith("failed: ") and "within_target" in summary
+    diag = sorted((run / "diagnostics").glob("failed_step_*.h5"))
+    assert len(diag) == 1
+    with h5py.File(diag[0]) as fh:
+        failed_step = int(fh.attrs["step"])
+        assert fh["particles/x"].shape[0] == 32 * 32 and "acc" in fh["particles"]
+    ckpts = sorted((run / "checkpoints").glob("ckpt_*.h5"))
+    assert ckpts, "the checkpoints written before the failure are kept"
+    with h5py.File(ckpts[-1]) as fh:
+        assert int(fh.attrs["step"]) < failed_step           # none of the failing state
+
+
+def test_a_time_step_forced_past_the_viscous_limit_is_detected(tmp_path):
+    """Creeping Taylor-Green flow (Re = 0.1: the viscous limit binds) at 8x the
+    default viscous number, past the documented stable value (the log warns):
+    the explicit viscous step is unstable and the run stops with a message
+    instead of a silent wrong answer."""
+    case = tmp_path / "case.yaml"
+    case.write_text("scene: taylor_green\nresolution: {L_over_h: 16}\nflow: {Re: 0.1}\n"
+                    f"time: {{end: 1.0, output_every: 0.5}}\noutput: {{dir: {tmp_path}/run}}\n")
+    r = subprocess.run([sys.executable, "-m", "parsph", str(case), "--set", "time.viscous_number=1.0"],
+                       env=MPI_ENV, capture_output=True, text=True, timeout=300)
+    assert "(binding limit: viscous)" in r.stderr
+    assert "time.viscous_number = 1 is past its stability limit" in r.stderr
+    assert r.returncode == 1, r.stderr[-2000:]
+    assert "parsph: run failed:" in r.stderr and "time.viscous_number" in r.stderr
