@@ -15,4 +15,6 @@ STUDY=${STUDY:-studies/rp2d_resolution.yaml}
 # module load openmpi hdf5/parallel
 source .venv/bin/activate
 export NUMBA_CACHE_DIR=${NUMBA_CACHE_DIR:-$PWD/.numba_cache}
+export HDF5_USE_FILE_LOCKING=FALSE
+export SRUN_CPUS_PER_TASK=${SLURM_CPUS_PER_TASK:-1}
 python -m parsph study "$STUDY"

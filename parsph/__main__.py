@@ -13,7 +13,7 @@ import sys
 
 from .case import CaseError, load_case
 
-COMMANDS = ("run", "plan", "post", "study")
+COMMANDS = ("run", "plan", "post", "study", "compile")
 log = logging.getLogger("parsph")
 
 
@@ -22,15 +22,22 @@ def _parser():
                                  description="MPI-distributed multiphase SPH (Rayleigh-Plateau break-up)")
     sub = ap.add_subparsers(dest="command")
     for name, helptext in (("run", "run a case (the default command)"),
-                           ("plan", "validate a case and print it resolved, without running")):
+                           ("plan", "validate a case and print it resolved, without running"),
+                           ("compile", "compile the case's kernels into the Numba cache (one process)")):
         p = sub.add_parser(name, help=helptext)
         p.add_argument("case", help="case YAML file")
         p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                        help="override a case key, e.g. --set resolution.L_over_h=128")
+        if name == "plan":
+            p.add_argument("--ranks", type=int, metavar="N",
+                           help="size a job of N ranks instead of printing the resolved case")
+            p.add_argument("--threads", type=int, default=1, metavar="T", help="Numba threads per rank")
+            p.add_argument("--nodes", type=int, default=1, metavar="K", help="nodes (for node-hours)")
         if name == "run":
             p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
-            p.add_argument("--restart", metavar="latest|FILE",
-                           help="continue the run in output.dir from its latest (or the given) checkpoint")
+            p.add_argument("--restart", metavar="latest|auto|FILE",
+                           help="continue the run in output.dir from its latest (or the given) "
+                                "checkpoint; 'auto': continue if there is one, else start (job chains)")
             p.add_argument("-v", "--verbose", action="store_true")
     p = sub.add_parser("post", help="figures and diagnostics of a finished run")
     p.add_argument("run_dir")
@@ -61,7 +68,21 @@ def main(argv=None):
         print(f"parsph: error: {exc}", file=sys.stderr)
         return 2
     if args.command == "plan":
-        print(case.to_yaml(), end="")
+        if args.ranks is None:
+            print(case.to_yaml(), end="")
+            return 0
+        from .plan import plan, report
+        if args.ranks < 1 or args.threads < 1 or args.nodes < 1:
+            print(f"parsph: error: --ranks {args.ranks}, --threads {args.threads}, --nodes "
+                  f"{args.nodes}: each must be a positive integer", file=sys.stderr)
+            return 2
+        p = plan(case, args.ranks, args.threads, args.nodes)
+        print("\n".join(report(p)))
+        return 0
+    if args.command == "compile":
+        from .warmup import compile_kernels
+        print(f"parsph: kernels of {args.case} compiled or loaded in {compile_kernels(case):.1f} s "
+              f"(cache: {os.environ.get('NUMBA_CACHE_DIR', 'next to the sources')})")
         return 0
     return _run(case, args)
 
@@ -79,7 +100,19 @@ def _run(case, args):
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     configure(rank, getattr(args, "verbose", False))
+    wanted = os.environ.get("SLURM_NTASKS")
+    if wanted and wanted.isdigit() and int(wanted) != comm.Get_size():
+        if rank == 0:
+            print(f"parsph: error: the job asked Slurm for {wanted} tasks (SLURM_NTASKS) but MPI "
+                  f"started {comm.Get_size()} rank(s); check the srun/mpirun line", file=sys.stderr)
+        return 2
     try:
+        if comm.Get_size() > 1:
+            # rank 0 fills the Numba cache, the others then load from it (no race)
+            if rank == 0:
+                from .warmup import compile_kernels
+                log.info("kernels compiled or loaded on rank 0 in %.1f s", compile_kernels(case))
+            comm.Barrier()
         slabs = Slabs(comm, case)
         summary = run(case, slabs, case.output.dir, overwrite=args.overwrite, restart=args.restart)
     except (DecompositionError, RunDirError, CheckpointError, ParallelIOError) as exc:

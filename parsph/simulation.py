@@ -188,7 +188,8 @@ class Simulation:
         for k in phases:
             if err[k] > target and not self.target_warned[k]:
                 self.target_warned[k] = True
-                log.warning("%s density error %.3g %% exceeds flow.density_error_target = %.3g %% %s; "
+                warn = log.warning if self.slabs.is_root() else log.debug
+                warn("%s density error %.3g %% exceeds flow.density_error_target = %.3g %% %s; "
                             "the run is outside its accuracy envelope (raise flow.sound_speed_l, or "
                             "leave it null to derive it from the target)",
                             PHASES[k], 100 * err[k], 100 * target, when)
@@ -307,6 +308,16 @@ class Simulation:
 def _start(case, slabs, run_dir, overwrite, restart):
     """A fresh Simulation, or one continued from a checkpoint (``restart``)."""
     s = slabs
+    if restart == "auto":
+        # one command line for a chain of jobs: continue if there is a checkpoint
+        found = None
+        if s.is_root():
+            found = any(checkpoint.readable(p) for p in checkpoint.list_checkpoints(run_dir))
+        if s.root_decides(found):
+            restart = "latest"
+        else:
+            log.info("--restart auto: no checkpoint in %s, starting the run", run_dir)
+            restart, overwrite = None, True
     if restart is None:
         rundir.prepare(run_dir, case.to_yaml(), overwrite, s.is_root(), s)
         return Simulation(case, slabs), None
@@ -395,7 +406,7 @@ def _log_start(sim, restart_path):
         log.info("initial velocity: %s", c.params["initial_velocity"])
     log.info("stages: %s", sim.pipeline.describe())
     for key, stable in STABLE_NUMBERS.items():
-        if getattr(c.time, key) > stable:
+        if getattr(c.time, key) > stable and s.is_root():
             log.warning("time.%s = %g is past its stability limit %g: expect the run to fail",
                         key, getattr(c.time, key), stable)
 
@@ -462,7 +473,7 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                                     now=loop0)],
             driver.OutputTimes(c.time.output_every * d.t_c, t_end), s.root_decides)
         status = loop.run()
-        if status != "completed":
+        if status != "completed" and s.is_root():
             log.warning("%s", status)
         stepped = sim.step > steps0 or restart_path is None
         if max_steps.reached(sim) and not end.reached(sim):

@@ -43,6 +43,11 @@ class Slabs:
         Verlet skin added to the kernel support for the halo width.
     """
 
+    @classmethod
+    def serial(cls, case):
+        """One process on its own (MPI.COMM_SELF)."""
+        return cls(MPI.COMM_SELF, case)
+
     def __init__(self, comm, case, imbalance_threshold=0.1):
         self.comm = comm
         self.rank = comm.Get_rank()

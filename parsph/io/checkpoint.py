@@ -11,6 +11,7 @@ On restart each rank reads an equal contiguous share of the rows and the
 decomposition's migration then sends every particle to its owner, so the
 rank count may differ from the run that wrote the file.
 """
+import logging
 import os
 import re
 
@@ -19,6 +20,8 @@ import numpy as np
 
 from . import communicator
 from .snapshot import write_snapshot
+
+log = logging.getLogger("parsph.checkpoint")
 
 CARRIED = ("x", "v", "acc", "x_build", "phase", "id")
 _NAME = re.compile(r"^ckpt_(\d+)\.h5$")
@@ -66,6 +69,11 @@ def _readable(path):
         return False
 
 
+def readable(path):
+    """Whether ``path`` is a complete parsph checkpoint."""
+    return _readable(path)
+
+
 def resolve(run_dir, which):
     """The checkpoint file for ``--restart which`` ('latest' or a path)."""
     if which != "latest":
@@ -75,6 +83,8 @@ def resolve(run_dir, which):
     for path in reversed(list_checkpoints(run_dir)):
         if _readable(path):
             return path
+        log.warning("checkpoint %s is unreadable (truncated or incomplete); trying the one before",
+                    path)
     raise CheckpointError(f"--restart latest: no readable checkpoint in {checkpoint_dir(run_dir)!r}")
 
 

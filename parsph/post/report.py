@@ -38,6 +38,21 @@ from ..io.snapshot import SnapshotReader, list_snapshots, read_snapshot, read_sn
 from . import analytic, breakup, droplets, grid, isosurface
 
 
+def neck_resolved_errors(run_dir, st):
+    """The largest density errors while the column's neck is resolved (half-width
+    above the support radius 2h, the radius the sound-speed rule covers): the
+    pinch-off and the retracting threads beyond it are not."""
+    with open(os.path.join(run_dir, "case.yaml")) as fh:
+        case = yaml.safe_load(fh)
+    h, r0 = case["derived"]["h"], case["rayleigh_plateau"]["r0"]
+    below = np.nonzero(st["neck_over_r0"] * r0 < 2 * h)[0]
+    k = int(below[0]) if len(below) else len(st["t_plus"])
+    k = max(k, 1)
+    return {"liquid": float(np.max(st["max_density_error_liquid"][:k])),
+            "gas": float(np.max(st["max_density_error_gas"][:k])),
+            "until_t_plus": float(st["t_plus"][k - 1])}
+
+
 def _reference_curves(run_dirs):
     """Disturbance-growth curves of other (post-processed) runs, by directory name."""
     out = {}
@@ -95,6 +110,7 @@ def post_run(run_dir, n_panels=6, reader=None, compare=None):
         axes[2].legend()
         k = int(np.argmin(st["neck_over_r0"]))
         results["min_neck_over_r0"] = {"value": float(st["neck_over_r0"][k]), "t_plus": float(t[k])}
+        results["density_error_while_neck_resolved"] = neck_resolved_errors(run_dir, st)
     fig.tight_layout()
     fig.savefig(os.path.join(fig_dir, "stats.png"), dpi=110)
     plt.close(fig)

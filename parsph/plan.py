@@ -1,0 +1,125 @@
+"""``python -m parsph plan CASE.yaml --ranks N [--threads T] [--nodes K]``: size a job.
+
+A model of one run on N slabs, from the case alone (no MPI, nothing runs):
+
+* particles total and liquid; owned and ghost particles per rank (ghosts:
+  the particles within one halo, 2h + skin, of each of the two slab faces,
+  across the periodic wrap too, so they do not shrink as ranks are added);
+* the rank limit floor(L / halo) and the imbalance that whole lattice planes
+  along x force at N (with the nearest rank counts that split them evenly);
+* halo bytes and messages per step (the ghost refreshes of :mod:`parsph.stages`
+  and :mod:`parsph.simulation`: x and v, then 1/theta, 1/theta^2, p/theta^2,
+  colour, n^ and the mask), and memory per rank from the arrays a particle
+  carries and its neighbour lists;
+* the number of steps from the time-step limits at the start (the flow's
+  speed adds to the acoustic limit as it develops, so it is a lower bound);
+* wall time and node-hours from per-particle-step costs measured by
+  ``make bench`` on a 2-core workstation (:data:`COST`) and network latency
+  and bandwidth parameters (:data:`NETWORK`); thread efficiency is a parameter
+  too (:data:`THREAD_EFFICIENCY`), not yet measured beyond 2 threads.
+"""
+import math
+
+from .integrator import TimeStep
+
+# seconds per owned-or-ghost particle-step on one core, full two-phase physics,
+# from benchmarks/throughput.py on the 2-core development machine (2 ranks x 1
+# thread, initial lattice: 2D L/h = 128 at 2.03e6, 3D L/h = 32 at 8.1e5
+# particle-steps/s over both cores, ghosts included in the work)
+COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
+# developed flows rebuild the neighbour lists more often: measured 0.79 (2D) and
+# 0.43 (3D) of the lattice throughput
+DEVELOPED = {2: 0.79, 3: 0.43}
+NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
+THREAD_EFFICIENCY = 0.8
+# doubles per ghost per step in the refreshes (x, v: 2D; vol, it2, pt, colour: 4;
+# n^: D) plus one byte of mask; 4 refreshes x 2 directions
+def _ghost_bytes(dim):
+    return 8 * (3 * dim + 4) + 1
+
+
+MESSAGES_PER_STEP = 8
+COLLECTIVES_PER_STEP = 4
+# bytes per particle: carried x, v, acc, x_build (4 D doubles), phase, id; stage
+# fields (about 10 + 3 D doubles); int32 Verlet candidates and support list
+def _bytes_per_particle(dim, h_over_dr, skin_over_h):
+    cand = (math.pi if dim == 2 else 4 / 3 * math.pi) * ((2 + skin_over_h) * h_over_dr) ** dim
+    supp = (math.pi if dim == 2 else 4 / 3 * math.pi) * (2 * h_over_dr) ** dim
+    return 8 * 4 * dim + 9 + 8 * (10 + 3 * dim) + 4 * (cand + supp)
+
+
+def rank_counts_that_balance(n_planes, near, limit):
+    """Rank counts up to ``limit`` that divide the lattice planes evenly, nearest ``near`` first."""
+    ok = [r for r in range(1, limit + 1) if n_planes % r == 0]
+    return sorted(ok, key=lambda r: (abs(r - near), r))[:4]
+
+
+def plan(case, ranks, threads=1, nodes=1):
+    """The model of module doc, as a dict."""
+    d = case.derived
+    halo = 2 * d.h + d.skin
+    limit = max(1, int(math.floor(d.L / halo * (1 + 1e-12))))
+    n_side, dim = d.n_side, case.dim
+    n_total = d.n_particles
+    n_liquid = int(round(d.liquid_volume / d.dr ** dim))
+    plane = n_side ** (dim - 1)
+    owned = n_total / ranks
+    ghost_planes = 2 * math.ceil(halo / d.dr)
+    ghosts = ghost_planes * plane
+    planes_max = math.ceil(n_side / ranks)
+    imbalance = planes_max / (n_side / ranks) - 1
+    skin_over_h = d.skin / d.h
+    mem = (owned * 1.0 + ghosts) * _bytes_per_particle(dim, case.resolution.h_over_dr, skin_over_h)
+    # steps: the smallest limit at the start, with the scene's velocity scale
+    ts = TimeStep(case)
+    limits = ts._limits(d.velocity_scale, 0.0)
+    dt = float(min(limits))
+    t_end = case.time.end * d.t_c
+    steps = t_end / dt
+    per_step_compute = (planes_max * plane + ghosts) * COST[dim] / DEVELOPED[dim] / (
+        threads * (THREAD_EFFICIENCY if threads > 1 else 1.0))
+    halo_bytes = ghosts * _ghost_bytes(dim)
+    per_step_comm = (MESSAGES_PER_STEP + COLLECTIVES_PER_STEP * math.log2(max(ranks, 2))) * \
+        NETWORK["latency_s"] + halo_bytes / NETWORK["bandwidth_Bps"] if ranks > 1 else 0.0
+    wall = steps * (per_step_compute + per_step_comm)
+    warnings = []
+    if ranks > limit:
+        warnings.append(f"{ranks} ranks exceed the limit of {limit} slabs (halo {halo:.4g}); "
+                        "use threads inside the ranks for more cores")
+    if ghosts / (owned + ghosts) > 0.5:
+        warnings.append(f"ghosts are {100 * ghosts / (owned + ghosts):.0f} % of each rank's particles "
+                        "(over 50 %): fewer ranks with more threads each would do less halo work")
+    return {
+        "particles": n_total, "liquid": n_liquid, "ranks": ranks, "threads": threads,
+        "nodes": nodes, "rank_limit": limit, "owned_per_rank": owned, "ghosts_per_rank": ghosts,
+        "ghost_fraction": ghosts / (owned + ghosts), "plane_imbalance": imbalance,
+        "balanced_rank_counts": rank_counts_that_balance(n_side, ranks, limit),
+        "halo_bytes_per_step_per_rank": halo_bytes, "messages_per_step_per_rank": MESSAGES_PER_STEP,
+        "memory_bytes_per_rank": mem, "dt_start": dt, "steps": steps,
+        "binding_limit": ("acoustic", "viscous", "capillary", "force")[int(limits.argmin())],
+        "seconds_per_step": per_step_compute + per_step_comm, "wall_seconds": wall,
+        "node_hours": wall / 3600 * nodes, "warnings": warnings,
+    }
+
+
+def report(p):
+    """The plan as lines of text."""
+    gb = 1024 ** 3
+    lines = [
+        f"particles: {p['particles']:,} ({p['liquid']:,} liquid)",
+        f"ranks x threads: {p['ranks']} x {p['threads']} on {p['nodes']} node(s); rank limit "
+        f"{p['rank_limit']} (slabs at least one halo wide)",
+        f"per rank: {p['owned_per_rank']:,.0f} owned + {p['ghosts_per_rank']:,} ghosts "
+        f"({100 * p['ghost_fraction']:.0f} % ghosts); lattice-plane imbalance "
+        f"{100 * p['plane_imbalance']:.1f} % (rank counts that balance exactly: "
+        f"{', '.join(map(str, p['balanced_rank_counts']))})",
+        f"halo: {p['halo_bytes_per_step_per_rank'] / 1e6:.3g} MB and {p['messages_per_step_per_rank']} "
+        "messages per rank per step",
+        f"memory: {p['memory_bytes_per_rank'] / gb:.3g} GiB per rank (arrays and neighbour lists; "
+        "add ~0.3 GiB per process for Python, Numba and MPI)",
+        f"steps: {p['steps']:,.0f} (dt {p['dt_start']:.3g} at the start, {p['binding_limit']} limit; "
+        "a lower bound: fast flows shorten dt)",
+        f"estimate: {p['seconds_per_step']:.3g} s per step, wall {p['wall_seconds'] / 3600:.3g} h, "
+        f"{p['node_hours']:.3g} node-hours (model: parsph/plan.py COST, NETWORK, THREAD_EFFICIENCY)",
+    ]
+    return lines + [f"WARNING: {w}" for w in p["warnings"]]

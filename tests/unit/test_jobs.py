@@ -1,0 +1,61 @@
+"""Slurm templates are valid bash, carry the settings a cluster needs, and their
+rank counts fit their cases (checked with `parsph plan`)."""
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+
+from parsph.case import load_case
+from parsph.plan import plan
+
+from ..conftest import ROOT
+
+JOBS = os.path.join(ROOT, "jobs")
+TEMPLATES = ["rp2d.slurm", "rp3d.slurm", "run.slurm"]
+
+
+def _sbatch(text, key):
+    m = re.search(rf"^#SBATCH --{key}=(\S+)", text, re.M)
+    return m.group(1) if m else None
+
+
+@pytest.mark.parametrize("name", TEMPLATES + ["study.slurm", "parsph_run.sh", "chain.sh"])
+def test_valid_bash(name):
+    assert subprocess.run(["bash", "-n", os.path.join(JOBS, name)]).returncode == 0
+
+
+def test_shared_body_has_the_cluster_settings():
+    body = open(os.path.join(JOBS, "parsph_run.sh")).read()
+    for needle in ("--kill-on-bad-exit=1", "SRUN_CPUS_PER_TASK", '-c "$SRUN_CPUS_PER_TASK"',
+                   "HDF5_USE_FILE_LOCKING=FALSE", "module load", "--restart auto",
+                   "python -m parsph compile", "NUMBA_CACHE_DIR", "NUMBA_NUM_THREADS"):
+        assert needle in body, needle
+    chain = open(os.path.join(JOBS, "chain.sh")).read()
+    assert "--dependency=afterany" in chain
+
+
+@pytest.mark.parametrize("name", TEMPLATES)
+def test_template_rank_count_fits_its_case(name):
+    text = open(os.path.join(JOBS, name)).read()
+    assert "source jobs/parsph_run.sh" in text and "#SBATCH --signal=TERM@" in text
+    case_file = re.search(r"^CASE=\$\{CASE:-(\S+)\}", text, re.M).group(1)
+    ranks = int(_sbatch(text, "nodes")) * int(_sbatch(text, "ntasks-per-node"))
+    threads = int(_sbatch(text, "cpus-per-task"))
+    p = plan(load_case(os.path.join(ROOT, case_file)), ranks, threads, int(_sbatch(text, "nodes")))
+    assert ranks <= p["rank_limit"], p["warnings"]
+    r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, case_file),
+                        "--ranks", str(ranks), "--threads", str(threads)],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0 and "exceed the limit" not in r.stdout, r.stdout + r.stderr
+
+
+def test_plan_warns_past_the_rank_limit_and_counts_ghosts():
+    case = load_case(os.path.join(ROOT, "cases", "rp3d_L128.yaml"))
+    p = plan(case, 64)
+    assert p["rank_limit"] == 55 and any("exceed the limit" in w for w in p["warnings"])
+    # ghosts: two halos of ceil(2.3 h / dr) lattice planes, whatever the rank count
+    assert p["ghosts_per_rank"] == 2 * 4 * 200 ** 2 == plan(case, 8)["ghosts_per_rank"]
+    assert plan(case, 25)["plane_imbalance"] == 0 and plan(case, 32)["plane_imbalance"] > 0.1
+    assert plan(case, 32)["balanced_rank_counts"][0] in (25, 40)
