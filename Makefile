@@ -10,7 +10,7 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 NP ?= 2
 DEMO_DIR ?= runs/demo_rp2d_L64
 
-.PHONY: setup demo test test-slow check bench clean
+.PHONY: setup demo test test-slow test-scale check bench clean
 
 setup:
 	@bash scripts/setup.sh
@@ -29,6 +29,13 @@ test: setup
 
 check: setup
 	.venv/bin/ruff check .
+
+# more ranks than make test: the contract tests on 4 and 8 oversubscribed ranks,
+# 8 ranks on an empty Numba cache
+test-scale: setup
+	$(MPIRUN) -n 4 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(MPIRUN) -n 8 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(PY) -m pytest -q tests/scale
 
 test-slow: setup
 	$(PY) -m pytest -q tests/validation -m slow

@@ -1,13 +1,6 @@
 import os
-import sys
-
-import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASES = os.path.join(ROOT, "cases")
 DATA = os.path.join(ROOT, "tests", "data")   # reference values the tests use (from reference.json)
 
-
-@pytest.fixture
-def python():
-    return sys.executable

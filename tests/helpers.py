@@ -1,4 +1,6 @@
-"""Small helpers shared by the tests: run a case in-process on COMM_SELF."""
+"""Set-up shared by the tests: a simulation in-process on COMM_SELF, the environment for mpirun."""
+import os
+
 from mpi4py import MPI
 
 from parsph.case import build_case
@@ -9,3 +11,8 @@ from parsph.simulation import Simulation
 def make_sim(raw):
     case = build_case(raw)
     return case, Simulation(case, Slabs(MPI.COMM_SELF, case))
+
+
+# what mpirun needs here: root allowed, one Numba thread per rank (ranks share 2 cores)
+MPI_ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "NUMBA_NUM_THREADS": "1"}

@@ -18,24 +18,32 @@ def prepare(run_dir, case_yaml, overwrite, is_root, comm):
     comm = communicator(comm)
     err = None
     if is_root:
-        if os.path.exists(os.path.join(run_dir, "summary.json")) or os.path.isdir(
-                os.path.join(run_dir, "snapshots")):
-            if not overwrite:
-                err = (f"run directory {run_dir!r} already holds a run; "
-                       "pass --overwrite to replace it or set output.dir")
-            else:
-                for sub in ("snapshots", "figures", "checkpoints"):
-                    shutil.rmtree(os.path.join(run_dir, sub), ignore_errors=True)
-                for f in ("stats.csv", "summary.json", "snapshots.xdmf"):
-                    if os.path.exists(os.path.join(run_dir, f)):
-                        os.remove(os.path.join(run_dir, f))
-        if err is None:
-            os.makedirs(os.path.join(run_dir, "snapshots"), exist_ok=True)
-            with open(os.path.join(run_dir, "case.yaml"), "w") as fh:
-                fh.write(case_yaml)
+        try:
+            err = _prepare_root(run_dir, case_yaml, overwrite)
+        except OSError as exc:
+            # unwritable, not a directory, or full: one message, every rank exits 2
+            err = (f"output.dir {run_dir!r} cannot be written ({exc.strerror or exc}); "
+                   "choose a writable output.dir")
     err = comm.bcast(err, root=0)
     if err:
         raise RunDirError(err)
+
+
+def _prepare_root(run_dir, case_yaml, overwrite):
+    if os.path.exists(os.path.join(run_dir, "summary.json")) or os.path.isdir(
+            os.path.join(run_dir, "snapshots")):
+        if not overwrite:
+            return (f"run directory {run_dir!r} already holds a run; "
+                    "pass --overwrite to replace it or set output.dir")
+        for sub in ("snapshots", "figures", "checkpoints", "diagnostics"):
+            shutil.rmtree(os.path.join(run_dir, sub), ignore_errors=True)
+        for f in ("stats.csv", "summary.json", "snapshots.xdmf"):
+            if os.path.exists(os.path.join(run_dir, f)):
+                os.remove(os.path.join(run_dir, f))
+    os.makedirs(os.path.join(run_dir, "snapshots"), exist_ok=True)
+    with open(os.path.join(run_dir, "case.yaml"), "w") as fh:
+        fh.write(case_yaml)
+    return None
 
 
 class StatsWriter:

@@ -7,8 +7,7 @@ import sys
 import h5py
 import pytest
 
-MPI_ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-           "NUMBA_NUM_THREADS": "1"}
+from ..helpers import MPI_ENV
 
 
 def _case(tmp_path, text):

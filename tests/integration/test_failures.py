@@ -11,8 +11,7 @@ import pytest
 
 from parsph.simulation import RunFailed
 
-from ..helpers import make_sim
-from .test_cli import MPI_ENV
+from ..helpers import MPI_ENV, make_sim
 
 DROP = {"scene": "drop", "dim": 2, "resolution": {"L_over_h": 16}}
 
@@ -106,3 +105,60 @@ def test_a_time_step_forced_past_the_viscous_limit_is_detected(tmp_path):
     assert "time.viscous_number = 1 is past its stability limit" in r.stderr
     assert r.returncode == 1, r.stderr[-2000:]
     assert "parsph: run failed:" in r.stderr and "time.viscous_number" in r.stderr
+
+
+# -- bad input never reaches the solver: exit status 2, one message, any rank count
+
+def _case_file(tmp_path, out):
+    case = tmp_path / "case.yaml"
+    case.write_text(f"scene: drop\ndim: 2\nresolution: {{L_over_h: 16}}\n"
+                    f"time: {{end: 0.01, output_every: 0.01}}\noutput: {{dir: {out}}}\n")
+    return str(case)
+
+
+def _mpirun(ranks, args, env=None):
+    return subprocess.run(["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m",
+                           "parsph", *args], env=env or MPI_ENV, capture_output=True, text=True,
+                          timeout=300)
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_unwritable_output_dir_exits_2_with_one_message(tmp_path, ranks):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    r = _mpirun(ranks, [_case_file(tmp_path, f"{blocker}/run")])
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert r.stderr.count("parsph: error: output.dir") == 1 and "cannot be written" in r.stderr
+
+
+def test_checkpoint_of_another_case_and_a_truncated_one(tmp_path):
+    out = tmp_path / "run"
+    case = _case_file(tmp_path, out)
+    r = _mpirun(1, [case, "--set", "checkpoint.every_steps=5", "--set", "time.max_steps=12"])
+    assert r.returncode == 0, r.stderr[-2000:]
+    ckpts = sorted((out / "checkpoints").glob("ckpt_*.h5"))
+    assert len(ckpts) == 2
+    # another case (a different flow) is refused, exit 2, one message
+    r = _mpirun(2, [case, "--restart", "latest", "--set", "flow.epsilon=0.5"])
+    assert r.returncode == 2 and r.stderr.count("written by a different case") == 1, r.stderr[-2000:]
+    # a truncated latest checkpoint: the one before is used, and the log says so
+    data = ckpts[-1].read_bytes()
+    ckpts[-1].write_bytes(data[: len(data) // 3])
+    r = _mpirun(1, [case, "--restart", "latest", "--set", "time.max_steps=14"])
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "unreadable" in r.stderr and f"restart from {ckpts[0]}" in r.stderr
+
+
+def test_restart_auto_starts_then_continues_then_does_nothing(tmp_path):
+    out = tmp_path / "run"
+    case = _case_file(tmp_path, out)
+    r = _mpirun(1, [case, "--restart", "auto", "--set", "time.max_steps=10"])
+    assert r.returncode == 0 and "no checkpoint" in r.stderr, r.stderr[-2000:]
+    r = _mpirun(2, [case, "--restart", "auto", "--set", "time.max_steps=20"])
+    assert r.returncode == 0 and "restart from" in r.stderr and "at step 10" in r.stderr
+    assert json.loads((out / "summary.json").read_text())["steps"] == 20
+
+
+def test_slurm_ntasks_must_match_the_communicator(tmp_path):
+    r = _mpirun(2, [_case_file(tmp_path, tmp_path / "run")], env={**MPI_ENV, "SLURM_NTASKS": "4"})
+    assert r.returncode == 2 and r.stderr.count("SLURM_NTASKS") == 1, r.stderr[-2000:]

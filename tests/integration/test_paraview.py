@@ -13,7 +13,7 @@ import sys
 import h5py
 import pytest
 
-from .test_cli import MPI_ENV
+from ..helpers import MPI_ENV
 
 PVPYTHON = shutil.which("pvpython")
 pytestmark = pytest.mark.skipif(PVPYTHON is None, reason="pvpython (Debian: python3-paraview) not installed")

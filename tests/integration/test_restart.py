@@ -32,8 +32,8 @@ def test_interrupted_checkpoint_leaves_previous_one_used(tmp_path):
     run_dir = tmp_path / "run"
     _run(run_dir, 60)
     files = checkpoint.list_checkpoints(str(run_dir))
-    assert [os.path.basename(f) for f in files] == ["ckpt_000000060.h5"] or len(files) == 2
-    assert len(files) <= 2                                   # pruned to keep = 2
+    # every 20 steps and at the end, pruned to keep = 2
+    assert [os.path.basename(f) for f in files] == ["ckpt_000000040.h5", "ckpt_000000060.h5"]
     good = files[-1]
     d = checkpoint.checkpoint_dir(str(run_dir))
     # a write killed half-way leaves only its temporary file ...
