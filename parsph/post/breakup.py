@@ -49,6 +49,54 @@ def ligament_radius(c, dr, threshold=0.5):
     return float(size.min())
 
 
+def ligament_radius_subcell(c, dr, threshold=0.5, n_angles=32, samples_per_cell=8):
+    """Thinnest slice's radius of the c = threshold contour at sub-cell precision.
+
+    In each x-slice the colour is interpolated (bilinear, periodic) along rays
+    from the axis (2 in 2D: +-y; ``n_angles`` in 3D) at ``samples_per_cell``
+    points per cell, and the first crossing of ``threshold`` on each ray is
+    interpolated linearly; the slice's radius is the half-width (2D) or the
+    equivalent radius sqrt(mean r^2) (3D) of those crossings, 0 where the axis
+    itself is below the threshold. Precision: about dr / ``samples_per_cell``
+    plus the bilinear interpolation error of the grid, far finer than the
+    cell-count radius of :func:`ligament_radius`; but the colour is a kernel
+    average, so a ligament thinner than about h has c < 0.5 on its axis and
+    reads as broken whatever the grid.
+    """
+    from scipy.ndimage import map_coordinates
+
+    n = c.shape[1]
+    centre = n / 2 - 0.5                         # the axis in node coordinates
+    step = 1.0 / samples_per_cell
+    s = np.arange(0.0, n / 2, step)              # distance along the ray, in cells
+    angles = np.array([0.0, np.pi]) if c.ndim == 2 else np.linspace(0, 2 * np.pi, n_angles, endpoint=False)
+    best = np.inf
+    for i in range(c.shape[0]):
+        radii = []
+        for th in angles:
+            yy = centre + s * np.cos(th)
+            if c.ndim == 2:
+                vals = map_coordinates(c[i], [yy], order=1, mode="grid-wrap")
+            else:
+                zz = centre + s * np.sin(th)
+                vals = map_coordinates(c[i], [yy, zz], order=1, mode="grid-wrap")
+            below = np.nonzero(vals < threshold)[0]
+            if len(below) == 0:
+                r = s[-1]
+            elif below[0] == 0:
+                r = 0.0
+            else:
+                k = below[0]
+                r = s[k - 1] + step * (vals[k - 1] - threshold) / (vals[k - 1] - vals[k])
+            radii.append(r * dr)
+        radii = np.asarray(radii)
+        size = radii.mean() if c.ndim == 2 else np.sqrt((radii ** 2).mean())
+        if np.any(radii == 0.0):
+            size = 0.0
+        best = min(best, size)
+    return float(best)
+
+
 def r_max(c, dr, L, threshold=0.5):
     """Largest distance from the axis of a node with c >= threshold."""
     n = c.shape[1]

@@ -174,7 +174,8 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     c_last = None
     for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader)):
         rows.append((t_plus, breakup.neck_axis_colour(c), breakup.ligament_radius(c, dr),
-                     breakup.r_max(c, dr, L), breakup.axis_colour_min(c)))
+                     breakup.r_max(c, dr, L), breakup.axis_colour_min(c),
+                     breakup.ligament_radius_subcell(c, dr)))
         grids.append(c if dim == 2 else c[:, :, c.shape[2] // 2])
         if dim == 3 and k in pick:
             surfaces[k] = isosurface.triangles(c, dr)
@@ -185,10 +186,16 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     growth = (np.array([r[3] for r in rows]) - r0) / r0
     out = {"disturbance_growth": {"t_plus": t.tolist(), "value": growth.tolist()}}
     anywhere = np.array([r[4] for r in rows])
+    lig_sub = np.array([r[5] for r in rows])
+    out["ligament_radius_over_r0"] = {"t_plus": t.tolist(), "value": (lig_sub / r0).tolist(),
+                                      "precision_over_r0": dr / 8 / r0,
+                                      "colour_smoothing_h_over_r0": d["h"] / r0}
     if dim == 2:
         tb = breakup.first_crossing(t, axis, 0.5)
     else:
-        tb = breakup.first_crossing(t, lig, 0.05 * r0)
+        # DS2005: the ligament radius reaches 0.05 r0, read at sub-cell precision
+        tb = breakup.first_crossing(t, lig_sub, 0.05 * r0)
+        out["breakup_time_plus_cells"] = breakup.first_crossing(t, lig, 0.05 * r0)
         out["breakup_time_plus_axis"] = breakup.first_crossing(t, axis, 0.5)
     # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
     out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)

@@ -125,3 +125,26 @@ def test_axis_criterion_reads_the_neck_not_gas_trapped_in_the_bulge():
     pinched = c.copy()
     pinched[np.abs(X - g[0]) < 1e-9] = 0.0                      # cut the neck at x = 0
     assert breakup.neck_axis_colour(pinched) == 0.0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_subcell_ligament_radius_of_a_known_thread(dim):
+    """A thread of radius a (a smooth step of width dr in c), thinnest at the neck,
+    read to a tenth of a cell; the cell-count radius is off by up to half a cell."""
+    n, L = 40, 1.0
+    dr = L / n
+    x = (np.arange(n) + 0.5) * dr
+    y = x - 0.5
+    a_neck = 0.037                       # 1.48 cells: not a whole number of cells
+    a = a_neck + 0.05 * (1 - np.cos(2 * np.pi * x))
+    if dim == 2:
+        r = np.abs(y)[None, :]
+        aa = a[:, None]
+    else:
+        r = np.hypot(y[None, :, None], y[None, None, :])
+        aa = a[:, None, None]
+    c = 0.5 * (1 - np.tanh((r - aa) / dr))
+    got = breakup.ligament_radius_subcell(c, dr)
+    assert got == pytest.approx(a_neck, abs=0.1 * dr)
+    # a thread whose axis colour is below 0.5 reads as broken
+    assert breakup.ligament_radius_subcell(0.4 * c, dr) == 0.0
