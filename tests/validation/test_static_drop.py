@@ -1,5 +1,5 @@
-"""Static drop (2D, density ratio 1000): Laplace jump sigma/R within 5 %."""
-import math
+"""Static drop (2D, density ratio 1000) at the defaults: Laplace jump sigma/R within 2 %,
+both phases within the density-error target."""
 import os
 
 import numpy as np
@@ -36,9 +36,15 @@ def test_laplace_pressure_jump_2d():
             jumps.append(laplace_jump(sim, case))
     jump = float(np.mean(jumps))
     exact = d.sigma / case.params["radius"]
-    v = sim.parts.v[:sim.parts.n_owned]
-    ca = d.mu_l * np.sqrt((v * v).sum(axis=1)).max() / d.sigma
-    print(f"Laplace jump {jump:.4f} vs sigma/R = {exact:.4f} "
-          f"({100 * (jump / exact - 1):+.2f} %); spurious-current capillary number {ca:.2e}")
-    assert abs(jump / exact - 1) < 0.05
-    assert math.isfinite(ca)
+    n = sim.parts.n_owned
+    v, gas = sim.parts.v[:n], sim.parts.phase[:n] == 0
+    ca_gas = d.mu_g * np.sqrt((v[gas] ** 2).sum(axis=1)).max() / d.sigma
+    err_g, err_l = sim.max_density_error
+    print(f"sound speed {d.sound_speed_l:.3g} ({d.sound_speed_rule}); Laplace jump {jump:.4f} vs "
+          f"sigma/R = {exact:.4f} ({100 * (jump / exact - 1):+.2f} %); density error liquid "
+          f"{100 * err_l:.2f} %, gas {100 * err_g:.2f} %; spurious capillary number of the gas "
+          f"mu_g |u_g|max / sigma = {ca_gas:.2e}")
+    assert abs(jump / exact - 1) < 0.02
+    assert err_l <= d.density_error_target and err_g <= d.density_error_target
+    # spurious currents of the paper's CSF form (4.8e-4 measured at the defaults)
+    assert ca_gas < 1e-3
