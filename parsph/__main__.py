@@ -13,7 +13,7 @@ import sys
 
 from .case import CaseError, load_case
 
-COMMANDS = ("run", "plan", "post", "study", "compile")
+COMMANDS = ("run", "plan", "post", "study", "compile", "stability")
 log = logging.getLogger("parsph")
 
 
@@ -47,6 +47,10 @@ def _parser():
     p.add_argument("study", help="study YAML file")
     p.add_argument("--report-only", action="store_true",
                    help="write the report from the runs already there, run nothing")
+    p = sub.add_parser("stability", help="run (or continue) a stability map and write its report")
+    p.add_argument("map", help="stability map YAML file (e.g. stability/paper_neighbourhood.yaml)")
+    p.add_argument("--quick", action="store_true", help="the map's quick subset (a few minutes)")
+    p.add_argument("--report-only", action="store_true", help="write the report, run nothing")
     return ap
 
 
@@ -62,6 +66,8 @@ def main(argv=None):
         return _post(args)
     if args.command == "study":
         return _study(args)
+    if args.command == "stability":
+        return _stability(args)
     try:
         case = load_case(args.case, args.set)
     except CaseError as exc:
@@ -176,6 +182,21 @@ def _study(args):
     log.info("study report: %s", os.path.join(study["dir"], "study.md"))
     print(open(os.path.join(study["dir"], "study.md")).read(), end="")
     return 0 if report else 1
+
+
+def _stability(args):
+    from .log import configure
+    from .stability import StabilityError, load_map, run_map, write_report
+
+    configure(0, False)
+    try:
+        smap = load_map(args.map, quick=args.quick)
+    except StabilityError as exc:
+        print(f"parsph: error: {exc}", file=sys.stderr)
+        return 2
+    rows = write_report(smap) if args.report_only else run_map(smap)
+    print(open(os.path.join(smap["dir"], "stability.md")).read(), end="")
+    return 0 if rows else 1
 
 
 if __name__ == "__main__":

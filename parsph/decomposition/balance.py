@@ -10,6 +10,14 @@ def max_slabs(L, halo):
     return max(1, int(math.floor(L / halo * (1 + 1e-12))))
 
 
+def should_rebalance(imbalance, threshold, reached, hysteresis=0.5):
+    """Rebalance only past the threshold and past what the last rebalance could
+    reach by ``hysteresis`` x threshold: where whole lattice planes cannot be
+    split evenly, the best reachable imbalance may itself exceed the threshold,
+    and moving the faces again at every rebuild would improve nothing."""
+    return imbalance > threshold and imbalance > reached + hysteresis * threshold
+
+
 def equal_count_bounds(comm, x0, L, halo, bins_per_halo=16):
     """Faces that give every rank (nearly) the same number of particles.
 

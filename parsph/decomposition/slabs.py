@@ -67,6 +67,7 @@ class Slabs:
         self.plan = None                    # ghost send lists of the current build
         self.comm_seconds = 0.0
         self.imbalance = 0.0
+        self.reached = 0.0                  # the imbalance right after the last rebalance
 
     @property
     def x_lo(self):
@@ -113,12 +114,19 @@ class Slabs:
             self.wrap(parts.x)
         counts = self.comm.allgather(parts.n_owned)
         self.imbalance = max(counts) / (sum(counts) / self.size) - 1.0 if sum(counts) else 0.0
-        if self.size > 1 and self.imbalance > self.imbalance_threshold:
+        moved = False
+        if self.size > 1 and balance.should_rebalance(self.imbalance, self.imbalance_threshold,
+                                                      self.reached):
             new = balance.equal_count_bounds(self.comm, parts.x[:, 0], self.L, self.halo)
             log.info("load balance: imbalance %.1f %% > %.0f %%; slab faces moved",
                      100 * self.imbalance, 100 * self.imbalance_threshold)
             self.bounds = new
+            moved = True
         migration.migrate(self.comm, parts, self.owner_of(parts.x[:, 0]))
+        if moved:
+            # what the balancer could reach: no new attempt until the flow drifts past it
+            counts = self.comm.allgather(parts.n_owned)
+            self.reached = max(counts) / (sum(counts) / self.size) - 1.0
         lo, length, _ = self.search_box()
         parts.keep(cell_order(parts.x, lo, length, self.halo))
         self.plan = halo.select(parts, self.x_lo, self.x_hi, self.halo, self.L,

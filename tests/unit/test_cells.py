@@ -26,3 +26,13 @@ def test_too_few_cells_is_an_error():
     x = np.random.default_rng(1).random((10, 2))
     with pytest.raises(ValueError, match="at least 5"):
         build_neighbour_list(x, 10, np.zeros(2), np.ones(2), (True, True), 0.45)
+
+
+def test_balancer_does_not_churn_when_the_best_reachable_imbalance_is_met():
+    from parsph.decomposition.balance import should_rebalance
+    assert should_rebalance(0.15, 0.10, reached=0.0)
+    # the last rebalance could only reach 12 % (lattice planes): no new attempt at 12-16 %
+    assert not should_rebalance(0.12, 0.10, reached=0.12)
+    assert not should_rebalance(0.16, 0.10, reached=0.12)
+    assert should_rebalance(0.18, 0.10, reached=0.12)
+    assert not should_rebalance(0.08, 0.10, reached=0.0)

@@ -1,0 +1,50 @@
+"""The stability map: each verdict from a real run, the report, resuming, bad map files."""
+import json
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from parsph.stability import StabilityError, load_map
+
+from ..conftest import CASES
+
+
+def _map(tmp_path, **kw):
+    raw = {"base": f"{CASES}/drop2d.yaml", "dir": str(tmp_path / "map"),
+           "set": ["resolution.L_over_h=16", "time.end=0.1", "time.output_every=0.1"],
+           "axes": {"sound_speed_fraction": [0.05], "flow.density_error_target": [0.001]}}
+    raw.update(kw)
+    path = tmp_path / "map.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return str(path)
+
+
+def test_map_runs_each_verdict_and_resumes(tmp_path):
+    path = _map(tmp_path)
+    cmd = [sys.executable, "-m", "parsph", "stability", path]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rep = json.load(open(tmp_path / "map" / "full" / "stability.json"))
+    verdicts = {row["name"]: row["verdict"] for row in rep["rows"]}
+    # the base point (derived sound speed) holds; 5 % of it blows up; a 0.1 % target is missed
+    assert verdicts == {"base": "stable", "sound_speed_fraction_0.05": "failed",
+                        "density_error_target_0.001": "degraded"}, rep["rows"]
+    failed = next(row for row in rep["rows"] if row["verdict"] == "failed")
+    assert "sound speed" in failed["why"]
+    assert (tmp_path / "map" / "full" / "stability.png").stat().st_size > 0
+    assert "**failed**" in (tmp_path / "map" / "full" / "stability.md").read_text()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and r.stderr.count("finished earlier, kept") == 3
+
+
+@pytest.mark.parametrize("change,needle", [
+    ({"axis": [1]}, "'axis' is unknown"),
+    ({"axes": {"flow.Re": []}}, "axis 'flow.Re'"),
+    ({"axes": {"flow.We": [-1]}}, "flow.We"),
+    ({"axes": {"sound_speed_fraction": [0]}}, "sound_speed_fraction"),
+])
+def test_bad_map_files_name_the_key(tmp_path, change, needle):
+    with pytest.raises(StabilityError, match=needle):
+        load_map(_map(tmp_path, **change))
