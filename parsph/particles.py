@@ -6,19 +6,50 @@ per (re)size and reused step after step.
 """
 import numpy as np
 
-# fields that travel with a particle (migration, checkpoints) and their dtypes
+# The one table of the fields that travel with a particle and their dtypes:
+# migration packs them, checkpoints write them, a restart reads them.
 CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64,
            "phase": np.int8, "id": np.int64, "x_build": np.float64}
+# what a new ghost copies from its owner (the halo exchange at a rebuild)
+GHOST = ("x", "v", "phase", "id")
 # fields recomputed every step by the stages
-# (vol = 1/theta, it2 = 1/theta^2 and pt = p/theta^2: per-particle factors of
+# (volume = 1/theta, inv_theta2 = 1/theta^2 and p_over_theta2 = p/theta^2: per-particle factors of
 # eqs. 2.9, 2.10, 2.16-2.18, 2.20, so that pair loops multiply instead of divide)
-STAGE = {"theta": np.float64, "vol": np.float64, "rho": np.float64, "p": np.float64,
-         "it2": np.float64,
-         "pt": np.float64, "n_liquid": np.int32, "ghost_nb": np.bool_, "band": np.bool_,
+STAGE = {"theta": np.float64, "volume": np.float64, "rho": np.float64, "p": np.float64,
+         "inv_theta2": np.float64,
+         "p_over_theta2": np.float64, "n_liquid": np.int32, "ghost_nb": np.bool_, "band": np.bool_,
          "color": np.float64,
          "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64,
          "acc_st": np.float64}
 VECTOR = {"x", "v", "acc", "normal", "nhat", "acc_st", "x_build"}
+DTYPES = {**CARRIED, **STAGE}
+
+
+def width(name, dim):
+    """Columns of field ``name`` in a packed row."""
+    return dim if name in VECTOR else 1
+
+
+def pack_rows(arrays, names, index, dim):
+    """Rows ``index`` of the named fields as one float64 array (ids are exact up to 2^53)."""
+    out = np.empty((len(index), sum(width(n, dim) for n in names)))
+    c = 0
+    for name in names:
+        w = width(name, dim)
+        out[:, c:c + w] = arrays[name][index].reshape(len(index), w)
+        c += w
+    return out
+
+
+def unpack_rows(buf, names, dim):
+    """The named fields (with their own dtypes) from rows packed by :func:`pack_rows`."""
+    out, c = {}, 0
+    for name in names:
+        w = width(name, dim)
+        col = buf[:, c:c + w]
+        out[name] = (col.copy() if name in VECTOR else col[:, 0].astype(DTYPES[name]))
+        c += w
+    return out
 
 
 class Particles:
@@ -50,7 +81,7 @@ class Particles:
     def set_ghosts(self, carried):
         """Replace the ghosts by ``carried`` (dict of x, v, phase, id arrays)."""
         n = self.n_owned
-        for name in ("x", "v", "phase", "id"):
+        for name in GHOST:
             own = getattr(self, name)[:n]
             setattr(self, name, np.ascontiguousarray(np.concatenate([own, carried[name]])))
         self.acc = np.ascontiguousarray(np.concatenate(

@@ -32,7 +32,7 @@ COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
 DEVELOPED = {2: 0.79, 3: 0.43}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 THREAD_EFFICIENCY = 0.8
-# doubles per ghost per step in the refreshes (x, v: 2D; vol, it2, pt, colour: 4;
+# doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2, p_over_theta2, colour: 4;
 # n^: D) plus one byte of mask; 4 refreshes x 2 directions
 def _ghost_bytes(dim):
     return 8 * (3 * dim + 4) + 1

@@ -63,7 +63,7 @@ class Pipeline:
         # per Verlet list (reset when a rebuild hands over a new one): the support
         # list arrays stage 1 fills, and parts.n_liquid/ghost_nb computed once
         self._list = None
-        self._snbr = self._n_sup = None
+        self._support_nbr = self._n_support_nbr = None
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
@@ -106,28 +106,29 @@ class Pipeline:
         h_args = (self.inv_h, self.c_norm)
         if self._list is not idx:               # a new list: once per build
             self._list = idx
-            self._snbr, self._n_sup = np.empty_like(idx), np.empty(n, np.int32)
+            self._support_nbr, self._n_support_nbr = np.empty_like(idx), np.empty(n, np.int32)
             if self.surface_tension:
                 pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
                                                parts.ghost_nb)
-        snbr, n_sup = self._snbr, self._n_sup
+        support_nbr, n_support_nbr = self._support_nbr, self._n_support_nbr
         self._density(parts.x, parts.phase, n, off, idx, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
-                      parts.theta, parts.vol, parts.rho, parts.p, parts.it2, parts.pt, snbr,
-                      n_sup)
+                      parts.theta, parts.volume, parts.rho, parts.p, parts.inv_theta2,
+                      parts.p_over_theta2, support_nbr, n_support_nbr)
         if self.surface_tension:
-            refresh(["vol", "it2", "pt"])
-            self._colour(parts.x, parts.phase, parts.vol, parts.n_liquid, n, off, snbr, n_sup,
-                         length, periodic, *h_args, parts.color, parts.band)
+            refresh(["volume", "inv_theta2", "p_over_theta2"])
+            self._colour(parts.x, parts.phase, parts.volume, parts.n_liquid, n, off, support_nbr,
+                         n_support_nbr, length, periodic, *h_args, parts.color, parts.band)
             refresh(["color"])
-            self._normals(parts.x, parts.color, parts.vol, parts.band, parts.ghost_nb, n, off,
-                          snbr, n_sup, length, periodic, *h_args, self.threshold, parts.normal,
+            self._normals(parts.x, parts.color, parts.volume, parts.band, parts.ghost_nb, n, off,
+                          support_nbr, n_support_nbr, length, periodic, *h_args, self.threshold, parts.normal,
                           parts.nhat, parts.mask)
             refresh(["nhat", "mask"])
         else:
-            refresh(["it2", "pt"])
-        self._accel(parts.x, parts.v, parts.vol, parts.it2, parts.pt, parts.rho, parts.phase,
-                    parts.normal, parts.nhat, parts.mask, n, off, snbr, n_sup, length, periodic,
+            refresh(["inv_theta2", "p_over_theta2"])
+        self._accel(parts.x, parts.v, parts.volume, parts.inv_theta2, parts.p_over_theta2, parts.rho,
+                    parts.phase, parts.normal, parts.nhat, parts.mask, n, off, support_nbr, n_support_nbr,
+                    length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
                     parts.kappa, parts.acc, parts.acc_st)
         if self.surface_tension:
@@ -135,7 +136,7 @@ class Pipeline:
 
     def support_pairs(self):
         """Number of pairs within 2h at the last ``compute`` (0 before the first)."""
-        return 0 if self._n_sup is None else int(self._n_sup.sum())
+        return 0 if self._n_support_nbr is None else int(self._n_support_nbr.sum())
 
     def _remove_net_csf_force(self, parts, reduce_sum):
         """Subtract the discrete CSF net force as a uniform acceleration (module doc).

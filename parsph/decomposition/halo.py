@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 
+from ..particles import GHOST, unpack_rows
+
 TAG_LEFTWARDS, TAG_RIGHTWARDS = 0, 1
 
 
@@ -63,9 +65,6 @@ def _swap(comm, send_left, send_right, n_from_right, n_from_left, ncol, left, ri
     return from_right, from_left
 
 
-CARRIED_GHOST = ("x", "v", "phase", "id")
-
-
 def exchange(comm, parts, plan, left, right):
     """New ghosts (x, v, phase, id) from the neighbours, per ``plan``."""
     counts = np.array([len(plan.to_left), len(plan.to_right)], np.int64)
@@ -78,14 +77,11 @@ def exchange(comm, parts, plan, left, right):
     MPI.Request.Waitall(reqs)
     plan.n_from_right = int(got_r[0])     # what the right neighbour sends leftwards
     plan.n_from_left = int(got_l[1])      # what the left neighbour sends rightwards
-    send_l = _columns(parts, CARRIED_GHOST, plan.to_left, plan.shift_left)
-    send_r = _columns(parts, CARRIED_GHOST, plan.to_right, plan.shift_right)
+    send_l = _columns(parts, GHOST, plan.to_left, plan.shift_left)
+    send_r = _columns(parts, GHOST, plan.to_right, plan.shift_right)
     fr, fl = _swap(comm, send_l, send_r, plan.n_from_right, plan.n_from_left,
                    send_l.shape[1], left, right)
-    buf = np.concatenate([fr, fl])
-    d = parts.dim
-    parts.set_ghosts({"x": buf[:, 0:d], "v": buf[:, d:2 * d],
-                      "phase": buf[:, 2 * d].astype(np.int8), "id": buf[:, 2 * d + 1].astype(np.int64)})
+    parts.set_ghosts(unpack_rows(np.concatenate([fr, fl]), GHOST, parts.dim))
 
 
 def refresh(comm, parts, plan, names, left, right):

@@ -1,31 +1,21 @@
 """Migration: particles that left their slab move to their new owner with every field.
 
-One ``Alltoallv`` of packed float64 rows (x, v, acc, x_build, phase, id: ids are
-exact in float64 up to 2^53), so slab faces that moved by a load balance
-are handled by the same code as the few particles that cross a face.
+One ``Alltoallv`` of packed float64 rows of every carried field
+(:data:`parsph.particles.CARRIED`; ids are exact in float64 up to 2^53), so
+slab faces that moved by a load balance are handled by the same code as the few particles that cross a face.
 """
 import numpy as np
 from mpi4py import MPI
 
+from ..particles import CARRIED, pack_rows, unpack_rows, width
+
 
 def pack(parts, index):
-    d = parts.dim
-    n = len(index)
-    buf = np.empty((n, 4 * d + 2))
-    buf[:, 0:d] = parts.x[index]
-    buf[:, d:2 * d] = parts.v[index]
-    buf[:, 2 * d:3 * d] = parts.acc[index]
-    buf[:, 3 * d:4 * d] = parts.x_build[index]
-    buf[:, 4 * d] = parts.phase[index]
-    buf[:, 4 * d + 1] = parts.id[index]
-    return buf
+    return pack_rows({n: getattr(parts, n) for n in CARRIED}, CARRIED, index, parts.dim)
 
 
 def unpack(buf, dim):
-    d = dim
-    return {"x": buf[:, 0:d].copy(), "v": buf[:, d:2 * d].copy(), "acc": buf[:, 2 * d:3 * d].copy(),
-            "x_build": buf[:, 3 * d:4 * d].copy(),
-            "phase": buf[:, 4 * d].astype(np.int8), "id": buf[:, 4 * d + 1].astype(np.int64)}
+    return unpack_rows(buf, CARRIED, dim)
 
 
 def migrate(comm, parts, dest):
@@ -41,7 +31,7 @@ def migrate(comm, parts, dest):
     send_counts[rank] = 0
     recv_counts = np.empty(size, np.int64)
     comm.Alltoall(send_counts.astype(np.int64), recv_counts)
-    ncol = 4 * parts.dim + 2
+    ncol = sum(width(n, parts.dim) for n in CARRIED)
     sendbuf = pack(parts, leaving) if len(leaving) else np.empty((0, ncol))
     recvbuf = np.empty((int(recv_counts.sum()), ncol))
     sc = send_counts * ncol

@@ -18,12 +18,12 @@ import re
 import h5py
 import numpy as np
 
+from ..particles import CARRIED
 from . import communicator
 from .snapshot import write_snapshot
 
 log = logging.getLogger("parsph.checkpoint")
 
-CARRIED = ("x", "v", "acc", "x_build", "phase", "id")
 _NAME = re.compile(r"^ckpt_(\d+)\.h5$")
 
 

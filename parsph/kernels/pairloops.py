@@ -70,21 +70,21 @@ def neighbour_list_flags(phase, n_owned, offsets, nbr, n_liquid, ghost_nb):
 def make_density(dim):
     """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12, and the support list.
 
-    Also the per-particle factors vol = 1/theta (eqs. 2.16-2.18), it2 =
-    1/theta^2 and pt = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loops read
+    Also the per-particle factors volume = 1/theta (eqs. 2.16-2.18), inv_theta2 =
+    1/theta^2 and p_over_theta2 = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loops read
     them instead of dividing per pair.
 
     The pass runs over the Verlet list, in list order and with no fastmath
     (candidates beyond 2h add exact zeros), and writes the support list: the
-    candidates b with W_ab > 0, to ``snbr[offsets[a]:offsets[a] + n_sup[a]]``
+    candidates b with W_ab > 0, to ``support_nbr[offsets[a]:offsets[a] + n_support_nbr[a]]``
     in the same order. See the module comment for why stages 2-5 use it.
     """
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
-                    mass, rho0, b_coeff, gamma, p_back, theta, vol, rho, p, it2, pt, snbr,
-                    n_sup):
+                    mass, rho0, b_coeff, gamma, p_back, theta, volume, rho, p, inv_theta2,
+                    p_over_theta2, support_nbr, n_support_nbr):
         for a in prange(n_owned):
             s = 0.0
             j = offsets[a]
@@ -96,16 +96,16 @@ def make_density(dim):
                 # branch-free append (j <= k stays inside a's segment): in a
                 # developed flow the candidates beyond 2h fall at random places
                 # in the list, and a branch would be mispredicted on many
-                snbr[j] = b
+                support_nbr[j] = b
                 j += np.int64(w > 0.0)
-            n_sup[a] = j - offsets[a]
+            n_support_nbr[a] = j - offsets[a]
             ph = phase[a]
             theta[a] = s
-            vol[a] = 1.0 / s
+            volume[a] = 1.0 / s
             rho[a] = mass[ph] * s
             p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
-            it2[a] = 1.0 / (s * s)
-            pt[a] = p[a] * it2[a]
+            inv_theta2[a] = 1.0 / (s * s)
+            p_over_theta2[a] = p[a] * inv_theta2[a]
 
     return density_eos
 
@@ -125,21 +125,21 @@ def make_colour(dim):
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
-    def smoothed_colour(x, phase, vol, n_liquid, n_owned, offsets, nbr, n_sup, length,
+    def smoothed_colour(x, phase, volume, n_liquid, n_owned, offsets, nbr, n_support_nbr, length,
                         periodic, inv_h, c_norm, color, band):
         band[:n_owned] = False
         for a in prange(n_owned):
             s = 0.0
             if n_liquid[a] > 0:
                 band[a] = True
-                for k in range(offsets[a], offsets[a] + n_sup[a]):
+                for k in range(offsets[a], offsets[a] + n_support_nbr[a]):
                     b = nbr[k]
                     if b < n_owned:
                         band[b] = True
                     if phase[b] == 0:
                         continue
                     _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
-                    s += w_of_r2(r2, inv_h, c_norm) * vol[b]
+                    s += w_of_r2(r2, inv_h, c_norm) * volume[b]
             color[a] = s
 
     return smoothed_colour
@@ -155,7 +155,7 @@ def make_normals(dim):
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
-    def interface_normals(x, color, vol, band, ghost_nb, n_owned, offsets, nbr, n_sup,
+    def interface_normals(x, color, volume, band, ghost_nb, n_owned, offsets, nbr, n_support_nbr,
                           length, periodic, inv_h, c_norm, threshold, normal, nhat, mask):
         for a in prange(n_owned):
             nx = 0.0
@@ -163,13 +163,13 @@ def make_normals(dim):
             nz = 0.0
             ca = color[a]
             if band[a] or ghost_nb[a]:
-                for k in range(offsets[a], offsets[a] + n_sup[a]):
+                for k in range(offsets[a], offsets[a] + n_support_nbr[a]):
                     b = nbr[k]
                     dc = color[b] - ca
                     if dc == 0.0:
                         continue
                     dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                    coef = dc * f_of_r2(r2, inv_h, c_norm) * vol[b]
+                    coef = dc * f_of_r2(r2, inv_h, c_norm) * volume[b]
                     nx += coef * dx
                     ny += coef * dy
                     nz += coef * dz
@@ -190,9 +190,9 @@ def make_normals(dim):
 
 
 @njit(inline="always", cache=True)
-def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, vol, dim3):
+def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, volume, dim3):
     """One neighbour's terms of eq. 2.18: ((n^_b - n^_a) . r_ab F / theta_b, W / theta_b)."""
-    vb = vol[b]
+    vb = volume[b]
     dot = (nhat[b, 0] - nhat[a, 0]) * dx + (nhat[b, 1] - nhat[a, 1]) * dy
     if dim3:
         dot += (nhat[b, 2] - nhat[a, 2]) * dz
@@ -226,8 +226,8 @@ def make_accelerations(dim, viscous, surface_tension, interface):
     use_iface = bool(interface)
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
-    def accelerations(x, v, vol, it2, pt, rho, phase, normal, nhat, mask,
-                      n_owned, offsets, nbr, n_sup, length, periodic, inv_h, c_norm, eta2,
+    def accelerations(x, v, volume, inv_theta2, p_over_theta2, rho, phase, normal, nhat, mask,
+                      n_owned, offsets, nbr, n_support_nbr, length, periodic, inv_h, c_norm, eta2,
                       mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
         for a in prange(n_owned):
             ax = 0.0
@@ -235,16 +235,16 @@ def make_accelerations(dim, viscous, surface_tension, interface):
             az = 0.0
             div = 0.0
             wsum = 0.0
-            ita2 = it2[a]
-            pta = pt[a]
+            ita2 = inv_theta2[a]
+            pta = p_over_theta2[a]
             pha = phase[a]
             curv = use_st and mask[a]
-            for k in range(offsets[a], offsets[a] + n_sup[a]):
+            for k in range(offsets[a], offsets[a] + n_support_nbr[a]):
                 b = nbr[k]
                 dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
                 wab, fab = wf_of_r2(r2, inv_h, c_norm)
-                itb2 = it2[b]
-                coef = pressure_pair(pta, pt[b], fab)
+                itb2 = inv_theta2[b]
+                coef = pressure_pair(pta, p_over_theta2[b], fab)
                 if use_iface:
                     if phase[b] != pha:
                         coef += interface_pair(epsilon, ita2, itb2, fab)
@@ -259,7 +259,7 @@ def make_accelerations(dim, viscous, surface_tension, interface):
                         az += cv * (v[a, 2] - v[b, 2])
                 if curv:
                     if mask[b]:
-                        dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, vol, dim3)
+                        dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)
                         div += dd
                         wsum += ww
             inv_m = 1.0 / mass[pha]

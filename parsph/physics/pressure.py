@@ -12,5 +12,5 @@ from numba import njit
 @njit(inline="always", cache=True)
 def pressure_pair(pt_a, pt_b, f_ab):
     """Scalar multiplying r_ab in m_a du_a/dt (eq. 2.9, with the minus sign);
-    pt = p / theta^2 per particle (stage 1)."""
+    p_over_theta2 = p / theta^2 per particle (stage 1)."""
     return -(pt_a + pt_b) * f_ab
