@@ -32,10 +32,11 @@ COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
 DEVELOPED = {2: 0.79, 3: 0.43}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 THREAD_EFFICIENCY = 0.8
-# doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2, p_over_theta2, colour: 4;
-# n^: D) plus one byte of mask; 4 refreshes x 2 directions
+# doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2,
+# p_over_theta2, colour: 4; n^: D; the mask, sent as a double: 1); 4 refreshes
+# x 2 directions
 def _ghost_bytes(dim):
-    return 8 * (3 * dim + 4) + 1
+    return 8 * (3 * dim + 5)
 
 
 MESSAGES_PER_STEP = 8
@@ -64,8 +65,7 @@ def plan(case, ranks, threads=1, nodes=1):
     n_liquid = int(round(d.liquid_volume / d.dr ** dim))
     plane = n_side ** (dim - 1)
     owned = n_total / ranks
-    ghost_planes = 2 * math.ceil(halo / d.dr)
-    ghosts = ghost_planes * plane
+    ghosts = int(round(2 * halo / d.dr * plane))       # two halos, on average
     planes_max = math.ceil(n_side / ranks)
     imbalance = planes_max / (n_side / ranks) - 1
     skin_over_h = d.skin / d.h

@@ -53,8 +53,14 @@ def _width(parts, name):
     return 1 if arr.ndim == 1 else arr.shape[1]
 
 
+# what this rank has sent: point-to-point messages and bytes (the planner's check)
+TRAFFIC = {"messages": 0, "bytes": 0}
+
+
 def _swap(comm, send_left, send_right, n_from_right, n_from_left, ncol, left, right):
     """Both directions at once; returns (from_right, from_left) buffers."""
+    TRAFFIC["messages"] += 2
+    TRAFFIC["bytes"] += send_left.nbytes + send_right.nbytes
     from_right = np.empty((n_from_right, ncol))
     from_left = np.empty((n_from_left, ncol))
     reqs = [comm.Irecv(from_right, source=right, tag=TAG_LEFTWARDS),

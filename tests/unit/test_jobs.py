@@ -55,7 +55,7 @@ def test_plan_warns_past_the_rank_limit_and_counts_ghosts():
     case = load_case(os.path.join(ROOT, "cases", "rp3d_L128.yaml"))
     p = plan(case, 64)
     assert p["rank_limit"] == 55 and any("exceed the limit" in w for w in p["warnings"])
-    # ghosts: two halos of ceil(2.3 h / dr) lattice planes, whatever the rank count
-    assert p["ghosts_per_rank"] == 2 * 4 * 200 ** 2 == plan(case, 8)["ghosts_per_rank"]
+    # ghosts: two halos of 2.3 h / dr lattice planes, whatever the rank count
+    assert p["ghosts_per_rank"] == round(2 * 2.3 * 1.5625 * 200 ** 2) == plan(case, 8)["ghosts_per_rank"]
     assert plan(case, 25)["plane_imbalance"] == 0 and plan(case, 32)["plane_imbalance"] > 0.1
     assert plan(case, 32)["balanced_rank_counts"][0] in (25, 40)
