@@ -5,13 +5,15 @@
 Runs the first force evaluation of a small 2D and 3D case in fresh processes,
 once with an empty NUMBA_CACHE_DIR and once more with it filled; the compile
 (or cache-load) time is the first evaluation minus a second, identical one.
-Merges the seconds, and the whole process times, into benchmarks/results.json.
+Merges the seconds, and the whole process times, into benchmarks/runs/<date>-<commit>.json.
 """
 import json
 import os
 import subprocess
 import sys
 import tempfile
+
+import _out
 
 SNIPPET = r"""
 import time
@@ -49,7 +51,7 @@ def main():
     print(f"compile (first force evaluation minus a second one), 2D + 3D: cold cache "
           f"{cold_c:.1f} s, warm cache {warm_c:.1f} s; whole process incl. imports and set-up: "
           f"{cold:.1f} s / {warm:.1f} s")
-    path = os.path.join(os.path.dirname(__file__), "results.json")
+    path = _out.default_path()
     db = json.load(open(path)) if os.path.exists(path) else {}
     db["compile_seconds"] = {"cold": cold_c, "warm": warm_c,
                              "process_cold": cold, "process_warm": warm}

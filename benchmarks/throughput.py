@@ -7,7 +7,7 @@ For each case (2D L/h = 64, 128, 256; 3D L/h = 32, 64) it runs a few warm-up
 steps, then times N steps and reports particle-steps per second, pair
 interactions per second (candidate pairs of the Verlet list times the five
 pair loops), the time per stage, the halo-exchange share, and peak memory per
-particle. Rank 0 merges the figures into benchmarks/results.json together with
+particle. Rank 0 merges the figures into benchmarks/runs/<date>-<commit>.json together with
 the machine and the library versions. Medians over repeats: the machine is shared.
 
 These cases start from the initial lattice, so their few steps rarely rebuild
@@ -25,6 +25,7 @@ import statistics
 import sys
 import time
 
+import _out
 import numpy as np
 import yaml
 from mpi4py import MPI
@@ -92,7 +93,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", default="2d_L64,2d_L128,2d_L256,3d_L32,3d_L64")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "results.json"))
+    ap.add_argument("--out", default=None, help="default: benchmarks/runs/<date>-<commit>.json")
     ap.add_argument("--checkpoint", help="time a developed flow: continue from this checkpoint")
     ap.add_argument("--steps", type=int, default=60, help="with --checkpoint: steps per repeat")
     args = ap.parse_args()
@@ -117,6 +118,7 @@ def main():
     if comm.Get_rank() == 0:
         import h5py
         import mpi4py
+        args.out = args.out or _out.default_path()
         db = json.load(open(args.out)) if os.path.exists(args.out) else {}
         db.setdefault("runs", {}).setdefault(key, {}).update(results)
         db["machine"] = {"cpus": os.cpu_count(), "platform": platform.platform(),

@@ -1,0 +1,22 @@
+"""Where a benchmark writes its figures: a dated, untracked file per run.
+
+``benchmarks/runs/<date>-<commit>.json`` (``benchmarks/runs/`` is ignored by
+git), so ``make bench`` never rewrites a tracked file; ``benchmarks/results.json``
+holds the figures recorded in the documentation.
+"""
+import datetime
+import os
+import subprocess
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def default_path():
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                text=True, cwd=HERE).stdout.strip() or "nogit"
+    except OSError:
+        commit = "nogit"
+    day = datetime.date.today().isoformat()
+    os.makedirs(os.path.join(HERE, "runs"), exist_ok=True)
+    return os.path.join(HERE, "runs", f"{day}-{commit}.json")
