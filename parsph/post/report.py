@@ -33,6 +33,7 @@ import os
 import numpy as np
 import yaml
 
+from ..io.grid_xdmf import GridWriter
 from ..io.rundir import read_stats
 from ..io.snapshot import SnapshotReader, list_snapshots, read_snapshot, read_snapshot_rows
 from . import analytic, breakup, droplets, grid, isosurface
@@ -172,7 +173,9 @@ def _rayleigh_plateau(snaps, case, fig_dir, plt, reader, compare=None):
     pick = np.unique(np.linspace(0, len(snaps) - 1, 6).round().astype(int))
     surfaces = {}
     c_last = None
+    grid_out = GridWriter(fig_dir, dr)
     for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader)):
+        grid_out.append(t_plus, c)
         rows.append((t_plus, breakup.neck_axis_colour(c), breakup.ligament_radius(c, dr),
                      breakup.r_max(c, dr, L), breakup.axis_colour_min(c),
                      breakup.ligament_radius_subcell(c, dr)))
