@@ -40,36 +40,49 @@ def taylor_green_exact(nu, wavenumber, L=1.0):
     return 4 * nu * k * k
 
 
-def run_metrics(run_dir):
-    """The analytic comparison of a finished drop / taylor_green run, or None.
-
-    Returns {"quantity", "measured", "exact", "error"} (error relative to exact).
-    The drop's jump is averaged over the snapshots of the second half of the run.
-    """
-    from ..io.rundir import read_stats
+def drop_metrics(run_dir, case):
+    """The Laplace jump of a drop run against (D - 1) sigma / R, averaged over the
+    snapshots of the second half of the run; None without them."""
     from ..io.snapshot import list_snapshots, read_snapshot
+
+    d, R = case["derived"], case["drop"]["radius"]
+    jumps = []
+    for path in list_snapshots(run_dir):
+        f, a = read_snapshot(path)
+        if a["t_plus"] >= 0.5 * case["time"]["end"]:
+            jumps.append(laplace_jump(f["x"], f["p"], d["L"], R, d["h"]))
+    if not jumps:
+        return None
+    exact = laplace_exact(case["dim"], d["sigma"], R)
+    measured = float(np.mean(jumps))
+    return {"quantity": "Laplace pressure jump", "measured": measured, "exact": exact,
+            "error": abs(measured / exact - 1)}
+
+
+def taylor_green_metrics(run_dir, case):
+    """The kinetic-energy decay rate of a Taylor-Green run against 4 nu k^2."""
+    from ..io.rundir import read_stats
+
+    d = case["derived"]
+    st = read_stats(run_dir)
+    rate = decay_rate(st["t"], st["kinetic_energy"])
+    exact = taylor_green_exact(d["mu_l"] / d["rho_l"], case["taylor_green"]["wavenumber"], d["L"])
+    return {"quantity": "kinetic-energy decay rate", "measured": rate, "exact": exact,
+            "error": abs(rate / exact - 1)}
+
+
+def run_metrics(run_dir):
+    """The analytic comparison of a finished validation run (its scene's
+    ``ANALYTIC`` hook), or None: {"quantity", "measured", "exact", "error"}."""
+    from ..scenes import SCENE_MODULES
 
     with open(os.path.join(run_dir, "case.yaml")) as fh:
         case = yaml.safe_load(fh)
-    d, scene = case["derived"], case["scene"]
-    if scene == "drop":
-        R = case["drop"]["radius"]
-        snaps = list_snapshots(run_dir)
-        jumps = []
-        for path in snaps:
-            f, a = read_snapshot(path)
-            if a["t_plus"] >= 0.5 * case["time"]["end"]:
-                jumps.append(laplace_jump(f["x"], f["p"], d["L"], R, d["h"]))
-        if not jumps:
-            return None
-        exact = laplace_exact(case["dim"], d["sigma"], R)
-        measured = float(np.mean(jumps))
-        return {"quantity": "Laplace pressure jump", "measured": measured, "exact": exact,
-                "error": abs(measured / exact - 1)}
-    if scene == "taylor_green":
-        st = read_stats(run_dir)
-        rate = decay_rate(st["t"], st["kinetic_energy"])
-        exact = taylor_green_exact(d["mu_l"] / d["rho_l"], case["taylor_green"]["wavenumber"], d["L"])
-        return {"quantity": "kinetic-energy decay rate", "measured": rate, "exact": exact,
-                "error": abs(rate / exact - 1)}
-    return None
+    func = getattr(SCENE_MODULES[case["scene"]], "ANALYTIC", None)
+    return None if func is None else globals()[func](run_dir, case)
+
+
+def post_hook(run_dir, case, **_):
+    """The validation scenes' post hook: {'analytic': ...} when there is a comparison."""
+    metrics = run_metrics(run_dir)
+    return {} if metrics is None else {"analytic": metrics}

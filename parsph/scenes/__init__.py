@@ -17,7 +17,11 @@ A scene module brings everything the rest of the code asks of it:
   (i + 1/2) dr filling the whole periodic box (eq. 2.11 needs it filled);
   ``id`` is the lattice index, global and the same on any number of ranks;
 * ``STATS_COLUMNS`` and ``stats(case, x, phase, reduce_max)``: its extra
-  stats.csv columns, from this rank's owned particles and a global maximum.
+  stats.csv columns, from this rank's owned particles and a global maximum;
+* ``POST`` (and optionally ``POST_PARALLEL``, a non-root rank's share of a
+  parallel post; ``ANALYTIC`` for a validation scene): its post hooks as
+  'module:function' strings, resolved by :mod:`parsph.post.report`, so the
+  solver never imports post.
 
 Adding a scene is one module here plus its entry in ``SCENE_MODULES``.
 """

@@ -50,6 +50,9 @@ BLOCK = {
 FLOW_KEYS = {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l", "gamma_g",
              "sound_speed_l", "density_error_target", "background_pressure",
              "csf_zero_net_force"}
+# post hooks ('module:function', imported by post only)
+POST = "parsph.post.column:analyse"
+POST_PARALLEL = "parsph.post.column:grids_share"
 STATS_COLUMNS = ("neck_over_r0", "rmax_over_r0")
 
 

@@ -17,6 +17,9 @@ BLOCK = {
     "wavenumber": Key("int", 1, positive, "a positive integer (periods per L)"),
 }
 FLOW_KEYS = {"Re", "gamma_l", "sound_speed_l", "density_error_target", "background_pressure"}
+# post hooks ('module:function', imported by post only)
+POST = "parsph.post.analytic:post_hook"
+ANALYTIC = "taylor_green_metrics"
 STATS_COLUMNS = ()
 
 

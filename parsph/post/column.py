@@ -1,0 +1,137 @@
+"""The paper's grid analysis of a Rayleigh-Plateau run (the scene's post hook).
+
+The colour of every snapshot on the periodic grid (:mod:`parsph.post.grid`),
+then: the disturbance growth of eq. 3.6, the break-up time
+(:mod:`parsph.post.breakup`: 2D, the colour on the axis at the neck reaching
+0.5; 3D, DS2005's ligament radius 0.05 r0 at sub-cell precision), the
+droplets of the last snapshot (:mod:`parsph.post.droplets`) against the
+lattice's initial liquid volume, the figures (interface, isosurface, growth,
+break-up profile) and the colour grids as XDMF/HDF5 for ParaView.
+"""
+import os
+
+import numpy as np
+
+from ..io.grid_xdmf import GridWriter
+from . import breakup, droplets, grid, isosurface
+
+
+def colour_grids(snaps, case, reader):
+    """(t+, colour grid) of each snapshot; every rank of ``reader`` takes part."""
+    d = case["derived"]
+    dim, L, dr, h = case["dim"], d["L"], d["dr"], d["h"]
+    masses = np.array([d["mass_g"], d["mass_l"]])
+    for path in snaps:
+        f, a = reader.read(path, ["x", "phase", "rho"])
+        vol = masses[f["phase"]] / f["rho"]
+        c = grid.colour_grid(f["x"], f["phase"].astype(float), vol, dim, L, dr, h)
+        yield float(a["t_plus"]), reader.sum(c)
+
+
+def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None):
+    """The paper's grid analysis (module doc); returns the results for summary.json."""
+    compare = references
+    d = case["derived"]
+    dim, L, dr = case["dim"], d["L"], d["dr"]
+    r0 = case["rayleigh_plateau"]["r0"]
+    rows = []
+    grids = []
+    pick = np.unique(np.linspace(0, len(snaps) - 1, 6).round().astype(int))
+    surfaces = {}
+    c_last = None
+    grid_out = GridWriter(fig_dir, dr)
+    for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader)):
+        grid_out.append(t_plus, c)
+        rows.append((t_plus, breakup.neck_axis_colour(c), breakup.ligament_radius(c, dr),
+                     breakup.r_max(c, dr, L), breakup.axis_colour_min(c),
+                     breakup.ligament_radius_subcell(c, dr)))
+        grids.append(c if dim == 2 else c[:, :, c.shape[2] // 2])
+        if dim == 3 and k in pick:
+            surfaces[k] = isosurface.triangles(c, dr)
+        c_last = c
+    t = np.array([r[0] for r in rows])
+    axis = np.array([r[1] for r in rows])
+    lig = np.array([r[2] for r in rows])
+    growth = (np.array([r[3] for r in rows]) - r0) / r0
+    out = {"disturbance_growth": {"t_plus": t.tolist(), "value": growth.tolist()}}
+    anywhere = np.array([r[4] for r in rows])
+    lig_sub = np.array([r[5] for r in rows])
+    out["ligament_radius_over_r0"] = {"t_plus": t.tolist(), "value": (lig_sub / r0).tolist(),
+                                      "precision_over_r0": dr / 8 / r0,
+                                      "colour_smoothing_h_over_r0": d["h"] / r0}
+    if dim == 2:
+        tb = breakup.first_crossing(t, axis, 0.5)
+    else:
+        # DS2005: the ligament radius reaches 0.05 r0, read at sub-cell precision
+        tb = breakup.first_crossing(t, lig_sub, 0.05 * r0)
+        out["breakup_time_plus_cells"] = breakup.first_crossing(t, lig, 0.05 * r0)
+        out["breakup_time_plus_axis"] = breakup.first_crossing(t, axis, 0.5)
+    # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
+    out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)
+    out["breakup_time_plus"] = tb
+    spacing = float(np.median(np.diff(t))) if len(t) > 1 else None
+    out["breakup_time_resolution_plus"] = spacing
+    out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
+                                  if spacing else "single snapshot")
+    out["droplets"] = droplets.find_droplets(c_last, dr, L, r0)
+    # mass check: the liquid of the c >= 0.5 regions against the lattice's
+    # initial liquid volume (older runs without it: the nominal column)
+    initial = d.get("liquid_volume") or (2 * r0 * L if dim == 2 else np.pi * r0 ** 2 * L)
+    out["droplet_volume_over_initial"] = float(sum(d["volume"] for d in out["droplets"]) / initial)
+
+    n = grids[0].shape[0]
+    ax_c = grid.grid_axes(n, dr)
+    if dim == 3:
+        fig = plt.figure(figsize=(2.8 * len(pick), 3.0))
+        for i, k in enumerate(pick):
+            ax = fig.add_subplot(1, len(pick), i + 1, projection="3d")
+            isosurface.render(ax, surfaces[k], L, title=f"t+ = {t[k]:.2f}", span=0.6)
+        fig.suptitle("isosurface c = 0.5 (marching tetrahedra)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(fig_dir, "isosurface.png"), dpi=120)
+        plt.close(fig)
+    fig, axes = plt.subplots(1, len(pick), figsize=(2.6 * len(pick), 2.9), squeeze=False)
+    for ax, k in zip(axes[0], pick):
+        ax.contour(ax_c, ax_c, grids[k].T, levels=[0.5], colors="k", linewidths=1)
+        ax.set_aspect("equal")
+        ax.set(xlim=(0, L), ylim=(0, L), xticks=[], yticks=[], title=f"t+ = {t[k]:.2f}")
+    fig.suptitle("interface c = 0.5" + ("" if dim == 2 else " (central xy slice)"))
+    fig.tight_layout()
+    fig.savefig(os.path.join(fig_dir, "interface.png"), dpi=130)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(t, growth, "o-", ms=3, label="this run")
+    for name, ref in (compare or {}).items():
+        ax.plot(ref["t_plus"], ref["value"], "-", lw=1, label=name)
+    ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)")
+    if tb is not None:
+        ax.axvline(tb, color="r", lw=0.8, label=f"break-up t+ = {tb:.3f}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(fig_dir, "growth.png"), dpi=110)
+    plt.close(fig)
+
+    if tb is not None:
+        k = int(np.searchsorted(t, tb))
+        k = min(k, len(grids) - 1)
+        g = grids[k]
+        line = breakup.axis_line(g)
+        fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+        axs[0].contour(ax_c, ax_c, g.T, levels=[0.5], colors="k")
+        axs[0].set_aspect("equal")
+        axs[0].set(title=f"interface at t+ = {t[k]:.3f}")
+        axs[1].plot(ax_c, line)
+        axs[1].axhline(0.5, color="r", lw=0.8)
+        axs[1].set(xlabel="x / L", ylabel="colour on the axis", ylim=(0, 1.05))
+        fig.tight_layout()
+        fig.savefig(os.path.join(fig_dir, "breakup_profile.png"), dpi=110)
+        plt.close(fig)
+    out["min_neck_over_r0_grid"] = float(lig.min() / r0)
+    return out
+
+
+def grids_share(snaps, case, reader):
+    """A non-root rank's part of a parallel post: its share of every colour grid."""
+    for _ in colour_grids(snaps, case, reader):
+        pass
