@@ -30,11 +30,12 @@ test: setup
 check: setup
 	.venv/bin/ruff check .
 
-# more ranks than make test: the contract tests on 4 and 8 oversubscribed ranks,
-# 8 ranks on an empty Numba cache
+# more ranks than make test: the contract tests on 4, 8 and 13 oversubscribed ranks
+# (the test cases grow to fit the rank count), 8 ranks on an empty Numba cache
 test-scale: setup
 	$(MPIRUN) -n 4 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(MPIRUN) -n 8 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(MPIRUN) -n 13 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(PY) -m pytest -q tests/scale
 
 test-slow: setup

@@ -5,6 +5,8 @@ Run under ``mpirun -n 2`` and ``mpirun -n 3 --oversubscribe`` with
 COMM_WORLD and, on rank 0, again on COMM_SELF, and compares the states
 sorted by id.
 """
+import math
+
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -13,9 +15,18 @@ from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
 from parsph.simulation import Simulation
 
-CASE_2D = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 24, "h_over_dr": 2.0},
+
+def _fits(L_over_h, even=False):
+    """The smallest resolution >= L_over_h that the communicator's size fits
+    (slabs at least one halo, 2.3 h, wide): make test-scale runs 8 ranks."""
+    n = max(L_over_h, math.ceil(2.3 * MPI.COMM_WORLD.Get_size() * 1.001))
+    return n + (n % 2) if even else n
+
+
+CASE_2D = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": _fits(24), "h_over_dr": 2.0},
            "flow": {"epsilon": 0.5}}
-CASE_3D = {"scene": "rayleigh_plateau", "dim": 3, "resolution": {"L_over_h": 20, "h_over_dr": 1.5}}
+CASE_3D = {"scene": "rayleigh_plateau", "dim": 3,
+           "resolution": {"L_over_h": _fits(20, even=True), "h_over_dr": 1.5}}
 
 
 def _advance(raw, comm, steps):
@@ -72,7 +83,7 @@ def test_3d_serial_equals_parallel():
 @pytest.mark.mpi(min_size=2)
 def test_ids_intact_after_migration_and_rebalance():
     comm = MPI.COMM_WORLD
-    raw = {**CASE_2D, "resolution": {"L_over_h": 16, "h_over_dr": 2.0},
+    raw = {**CASE_2D, "resolution": {"L_over_h": _fits(16), "h_over_dr": 2.0},
            "rayleigh_plateau": {"r0": 0.15, "u0": 1.0}}
     case = build_case(raw)
     slabs = Slabs(comm, case)
