@@ -18,7 +18,8 @@ once), so the map is the neighbourhood of the paper's parameters::
 sound speed the case derives from its density-error target (the target
 itself, and so the verdict, stays). Each case runs as its own process (log in
 ``dir/logs/``); a second call keeps the cases that finished (completed or
-failed) and runs the rest. Verdicts, per case:
+failed) and runs the rest. An axis value that gives the base case again (the
+paper's own value) is the base point and runs once. Verdicts, per case:
 
 * **failed**: the run stopped itself (``summary.json`` status "failed: ...",
   the per-step checks of :mod:`parsph.simulation`) or crashed;
@@ -96,8 +97,11 @@ def load_map(path, quick=False):
                 sets.append(f"flow.sound_speed_l={v * c.derived.sound_speed_l!r}")
             else:
                 sets.append(f"{key}={v}")
-            _load(raw["base"], sets, f"{key} = {v}")
-            cases.append({"axis": key, "value": v, "name": _slug(key, v), "set": sets})
+            c = _load(raw["base"], sets, f"{key} = {v}")
+            # a value that gives the base case again is the base point: run once
+            same = c.to_dict() == base_case.to_dict() or (key == SPEED_AXIS and v == 1)
+            cases.append({"axis": key, "value": v, "name": "base" if same else _slug(key, v),
+                          "set": sets})
     root = os.path.join(raw["dir"], "quick" if quick else "full")
     for c in cases:
         c["run_dir"] = os.path.join(root, c["name"])
@@ -127,8 +131,9 @@ def run_map(smap):
     """Run every case not finished yet, then write the report; returns the rows."""
     os.makedirs(os.path.join(smap["dir"], "logs"), exist_ok=True)
     env = dict(os.environ, NUMBA_NUM_THREADS=str(smap["threads"]))
-    for i, case in enumerate(smap["cases"], 1):
-        label = f"case {i}/{len(smap['cases'])} {case['name']}"
+    todo = {c["name"]: c for c in smap["cases"]}.values()      # the base point once
+    for i, case in enumerate(todo, 1):
+        label = f"case {i}/{len(todo)} {case['name']}"
         if _finished(case["run_dir"]):
             log.info("%s: finished earlier, kept", label)
             continue
