@@ -5,8 +5,6 @@ Run under ``mpirun -n 2`` and ``mpirun -n 3 --oversubscribe`` with
 COMM_WORLD and, on rank 0, again on COMM_SELF, and compares the states
 sorted by id.
 """
-import math
-
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -15,13 +13,7 @@ from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
 from parsph.simulation import Simulation
 
-
-def _fits(L_over_h, even=False):
-    """The smallest resolution >= L_over_h that the communicator's size fits
-    (slabs at least one halo, 2.3 h, wide): make test-scale runs 8 ranks."""
-    n = max(L_over_h, math.ceil(2.3 * MPI.COMM_WORLD.Get_size() * 1.001))
-    return n + (n % 2) if even else n
-
+from ..helpers import fits as _fits
 
 CASE_2D = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": _fits(24), "h_over_dr": 2.0},
            "flow": {"epsilon": 0.5}}

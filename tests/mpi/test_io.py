@@ -14,7 +14,9 @@ from parsph.io.checkpoint import list_checkpoints
 from parsph.io.snapshot import list_snapshots, read_snapshot
 from parsph.simulation import run
 
-RAW = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 24, "h_over_dr": 2.0},
+from ..helpers import fits
+
+RAW = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": fits(24), "h_over_dr": 2.0},
        "flow": {"epsilon": 0.5}, "time": {"end": 1.0, "output_every": 0.002, "stats_every": 5},
        "checkpoint": {"every_minutes": None}}
 
