@@ -162,3 +162,21 @@ def test_restart_auto_starts_then_continues_then_does_nothing(tmp_path):
 def test_slurm_ntasks_must_match_the_communicator(tmp_path):
     r = _mpirun(2, [_case_file(tmp_path, tmp_path / "run")], env={**MPI_ENV, "SLURM_NTASKS": "4"})
     assert r.returncode == 2 and r.stderr.count("SLURM_NTASKS") == 1, r.stderr[-2000:]
+
+
+def test_a_time_step_forced_past_the_acoustic_limit_is_detected(tmp_path):
+    """The paper's column (the acoustic limit binds) at 16x the default cfl and
+    capillary number: past the acoustic limit the run does not blow up but its
+    density errors jump, and the per-step check flags it within a few steps (a
+    WARNING, within_target false): degraded, not silent."""
+    case = tmp_path / "case.yaml"
+    case.write_text("scene: rayleigh_plateau\ndim: 2\nresolution: {L_over_h: 24}\n"
+                    f"time: {{end: 0.05, output_every: 0.05}}\noutput: {{dir: {tmp_path}/run}}\n")
+    r = subprocess.run([sys.executable, "-m", "parsph", str(case), "--set", "time.cfl=4",
+                        "--set", "time.capillary_number=4"], env=MPI_ENV, capture_output=True,
+                       text=True, timeout=300)
+    assert "(binding limit: acoustic)" in r.stderr and "time.cfl = 4 is past its stability limit" in r.stderr
+    warned = [ln for ln in r.stderr.splitlines() if "exceeds flow.density_error_target" in ln]
+    assert warned and int(warned[0].split(" at step ")[1].split()[0]) <= 10, r.stderr[-2000:]
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["within_target"] is False
