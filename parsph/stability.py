@@ -52,7 +52,7 @@ log = logging.getLogger("parsph.stability")
 MAP_KEYS = {"base", "set", "dir", "axes", "quick", "ranks", "threads"}
 SPEED_AXIS = "sound_speed_fraction"
 WRONG_SIDE_LIMIT = 0.01
-COLOURS = {"stable": "#4daf4a", "degraded": "#ff9f1c", "failed": "#e41a1c"}
+COLOURS = {"stable": "#4daf4a", "degraded": "#ff9f1c", "failed": "#e41a1c", "not run": "#d9d9d9"}
 
 
 class StabilityError(ValueError):
@@ -156,6 +156,8 @@ def assess(run_dir, target):
     """The verdict and the numbers behind it for one case (module doc)."""
     path = os.path.join(run_dir, "summary.json")
     if not os.path.exists(path):
+        if not os.path.exists(os.path.join(run_dir, "stats.csv")):
+            return {"verdict": "not run", "why": "not run yet (--report-only)"}
         return {"verdict": "failed", "why": "crashed before writing summary.json"}
     with open(path) as fh:
         summary = json.load(fh)
