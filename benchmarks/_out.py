@@ -20,3 +20,18 @@ def default_path():
     day = datetime.date.today().isoformat()
     os.makedirs(os.path.join(HERE, "runs"), exist_ok=True)
     return os.path.join(HERE, "runs", f"{day}-{commit}.json")
+
+
+def write_record(key, value, path=None):
+    """Merge ``{key: value}`` into the dated record (``default_path``) and return its path."""
+    import json
+
+    path = path or default_path()
+    db = {}
+    if os.path.exists(path):
+        with open(path) as fh:
+            db = json.load(fh)
+    db[key] = value
+    with open(path, "w") as fh:
+        json.dump(db, fh, indent=2)
+    return path

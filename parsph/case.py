@@ -60,6 +60,7 @@ SCHEMA: dict = {
                                     "in (0, 0.2] (relative density fluctuation; the paper's 1 % = 0.01)"),
         "background_pressure": Key("float", 0.0, nonnegative, ">= 0"),
         "csf_zero_net_force": Key("bool", True),
+        "surface_tension_form": Key("str", "paper", choices=("paper", "density_weighted")),
     },
     "time": {
         "end": Key("float", 2.0, positive, "> 0 (units of t_c)"),
@@ -117,6 +118,7 @@ class Flow:
     density_error_target: float
     background_pressure: float
     csf_zero_net_force: bool
+    surface_tension_form: str
 
 
 @dataclass(frozen=True)

@@ -259,13 +259,19 @@ class Simulation:
         err = np.abs(p.rho[:n] / self.pipeline.rho0[ph] - 1.0)
         e_l = float(err[ph == 1].max()) if np.any(ph == 1) else 0.0
         e_g = float(err[ph == 0].max()) if np.any(ph == 0) else 0.0
-        vmax = float(np.sqrt((v * v).sum(axis=1)).max()) if n else 0.0
+        speed = np.sqrt((v * v).sum(axis=1))
+        vmax = float(speed.max()) if n else 0.0
+        # per phase: the gas's spurious currents are what the surface-tension form changes
+        v_l = float(speed[ph == 1].max()) if np.any(ph == 1) else 0.0
+        v_g = float(speed[ph == 0].max()) if np.any(ph == 0) else 0.0
         sums = s.sum(np.concatenate([[ke], mom]))
-        maxes = s.max([e_l, e_g, vmax])
+        maxes = s.max([e_l, e_g, vmax, v_l, v_g])
         out = {"step": self.step, "t": self.t, "t_plus": self.t / d.t_c, "dt": self.dt,
                "dt_limit": self.dt_limit, "kinetic_energy": sums[0],
                "max_density_error_liquid": maxes[0], "max_density_error_gas": maxes[1],
                "max_speed": maxes[2]}
+        if d.two_phase:
+            out["max_speed_liquid"], out["max_speed_gas"] = maxes[3], maxes[4]
         for k, name in enumerate("xyz"[:c.dim]):
             out[f"momentum_{name}"] = sums[1 + k]
         if self.pipeline.surface_tension:
@@ -276,6 +282,8 @@ class Simulation:
     def stats_columns(self):
         cols = ["step", "t", "t_plus", "dt", "dt_limit", "kinetic_energy",
                 "max_density_error_liquid", "max_density_error_gas", "max_speed"]
+        if self.case.derived.two_phase:
+            cols += ["max_speed_liquid", "max_speed_gas"]
         cols += [f"momentum_{a}" for a in "xyz"[:self.case.dim]]
         if self.pipeline.surface_tension:
             cols.append("csf_net_force")

@@ -51,6 +51,7 @@ class Pipeline:
         self.viscous = d.mu_l > 0
         self.interface = d.two_phase and f.epsilon > 0
         self.zero_net_force = self.surface_tension and f.csf_zero_net_force
+        self.weighted = self.surface_tension and f.surface_tension_form == "density_weighted"
         self.csf_net_force = 0.0        # last step's |F_net| / sum |m a_st|
         # per-phase constants, indexed by phase (0 gas, 1 liquid)
         gam = [f.gamma_g, f.gamma_l] if d.two_phase else [f.gamma_l, f.gamma_l]
@@ -67,7 +68,9 @@ class Pipeline:
         self.p_back = f.background_pressure
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
-                                                   self.interface)
+                                                   self.interface, self.weighted)
+        if self.weighted:
+            self._transfer = pairloops.make_csf_transfer(case.dim)
         if self.surface_tension:
             self._colour = pairloops.make_colour(case.dim)
             self._normals = pairloops.make_normals(case.dim)
@@ -81,11 +84,15 @@ class Pipeline:
         if self.viscous:
             terms.append("viscous 2.10")
         if self.surface_tension:
-            terms.append("CSF 2.19" + (" (zero net force)" if self.zero_net_force else ""))
+            notes = (["density-weighted: gas force carried by liquid"] if self.weighted else []) + \
+                (["zero net force"] if self.zero_net_force else [])
+            terms.append("CSF 2.19" + (f" ({', '.join(notes)})" if notes else ""))
         if self.interface:
             terms.append(f"interface 2.20 (epsilon={self.epsilon:g})")
         stages.append(("4+5 curvature (2.18) and accelerations [" if self.surface_tension
                        else "5 accelerations [") + ", ".join(terms) + "]")
+        if self.weighted:
+            stages.append("6 CSF force of the gas band to the liquid beside it")
         return "; ".join(stages)
 
     def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None):
@@ -131,6 +138,17 @@ class Pipeline:
                     length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
                     parts.kappa, parts.acc, parts.acc_st)
+        if self.weighted:
+            refresh(["acc_st"])
+            self._transfer(parts.x, parts.phase, parts.mask, parts.color, parts.volume, n, off,
+                           support_nbr, n_support_nbr, length, periodic, *h_args,
+                           self.mass[0], self.mass[1], parts.acc, parts.acc_st)
+            gas = parts.mask[:n] & (parts.phase[:n] == 0)
+            handed = gas & (parts.color[:n] > 0.0)
+            parts.acc_st[np.flatnonzero(handed)] = 0.0      # handed over; its acc never had it
+            # the band's outer tail (no liquid within 2h, c~ = 0) keeps the paper's force
+            tail = np.flatnonzero(gas & ~handed)
+            parts.acc[tail] += parts.acc_st[tail]
         if self.surface_tension:
             self._remove_net_csf_force(parts, reduce_sum)
 

@@ -19,7 +19,7 @@ from ..physics.density import number_density_pair
 from ..physics.eos import pressure
 from ..physics.interface import interface_pair
 from ..physics.pressure import pressure_pair
-from ..physics.surface_tension import csf_acceleration
+from ..physics.surface_tension import csf_acceleration, transfer_weight
 from ..physics.viscosity import viscous_pair
 from .cells import min_image
 from .wendland import f_of_r2, w_of_r2, wf_of_r2
@@ -200,7 +200,7 @@ def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, volume, dim3):
 
 
 @lru_cache(maxsize=None)
-def make_accelerations(dim, viscous, surface_tension, interface):
+def make_accelerations(dim, viscous, surface_tension, interface, weighted=False):
     """Stages 4 and 5 fused: kappa (eq. 2.18) and du/dt from eqs. 2.9 (+2.10) (+2.19) (+2.20).
 
     The curvature of a needs n^ and the mask of its neighbours (stage 3), the
@@ -219,8 +219,12 @@ def make_accelerations(dim, viscous, surface_tension, interface):
         Curvature and the CSF force, eq. 2.19 (per particle, after the pair sum).
     interface : bool
         Include eq. 2.20.
+    weighted : bool
+        The density-weighted form: a gas particle's CSF force stays in
+        ``acc_st`` (for :func:`make_csf_transfer`) and is not added to its ``acc``.
     """
     dim3 = dim == 3
+    use_w = bool(surface_tension) and bool(weighted)
     use_visc = bool(viscous)
     use_st = bool(surface_tension)
     use_iface = bool(interface)
@@ -281,9 +285,53 @@ def make_accelerations(dim, viscous, surface_tension, interface):
                     acc_st[a, 1] = 0.0
                     if dim3:
                         acc_st[a, 2] = 0.0
-                acc[a, 0] += acc_st[a, 0]
-                acc[a, 1] += acc_st[a, 1]
-                if dim3:
-                    acc[a, 2] += acc_st[a, 2]
+                if not use_w or pha == 1:
+                    acc[a, 0] += acc_st[a, 0]
+                    acc[a, 1] += acc_st[a, 1]
+                    if dim3:
+                        acc[a, 2] += acc_st[a, 2]
 
     return accelerations
+
+
+@lru_cache(maxsize=None)
+def make_csf_transfer(dim):
+    """The density-weighted form's hand-over (:mod:`parsph.physics.surface_tension`):
+    each masked liquid particle a gathers from its masked gas neighbours b
+    F_b W_ab / (theta_a c~_b), F_b = m_g acc_st_b (ghosts' acc_st refreshed),
+    and adds it to its ``acc`` and ``acc_st``. A liquid particle within 2h of a
+    masked gas particle has |n| far above the mask's 0.01/h, so looping over the
+    masked liquid alone misses none. Writes liquid rows, reads gas rows: no race.
+    """
+    dim3 = dim == 3
+
+    @njit(parallel=True, cache=True, fastmath=_VEC)
+    def csf_to_liquid(x, phase, mask, color, volume, n_owned, offsets, nbr, n_support_nbr,
+                      length, periodic, inv_h, c_norm, m_gas, m_liquid, acc, acc_st):
+        for a in prange(n_owned):
+            if phase[a] != 1 or not mask[a]:
+                continue
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
+            for k in range(offsets[a], offsets[a] + n_support_nbr[a]):
+                b = nbr[k]
+                if phase[b] != 0 or not mask[b] or color[b] <= 0.0:
+                    continue
+                _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
+                c = transfer_weight(w_of_r2(r2, inv_h, c_norm), color[b])
+                sx += c * acc_st[b, 0]
+                sy += c * acc_st[b, 1]
+                if dim3:
+                    sz += c * acc_st[b, 2]
+            # force m_g acc_st_b W_ab / (theta_a c~_b) over the mass m_l of a
+            s = m_gas * volume[a] / m_liquid
+            acc_st[a, 0] += s * sx
+            acc_st[a, 1] += s * sy
+            acc[a, 0] += s * sx
+            acc[a, 1] += s * sy
+            if dim3:
+                acc_st[a, 2] += s * sz
+                acc[a, 2] += s * sz
+
+    return csf_to_liquid

@@ -24,7 +24,7 @@ BLOCK = {
 }
 FLOW_KEYS = {"sigma", "mu_l", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l",
              "gamma_g", "sound_speed_l", "density_error_target", "background_pressure",
-             "csf_zero_net_force"}
+             "csf_zero_net_force", "surface_tension_form"}
 # post hooks ('module:function', imported by post only)
 POST = "parsph.post.analytic:post_hook"
 ANALYTIC = "drop_metrics"

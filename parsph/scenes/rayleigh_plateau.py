@@ -49,7 +49,7 @@ BLOCK = {
 }
 FLOW_KEYS = {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l", "gamma_g",
              "sound_speed_l", "density_error_target", "background_pressure",
-             "csf_zero_net_force"}
+             "csf_zero_net_force", "surface_tension_form"}
 # post hooks ('module:function', imported by post only)
 POST = "parsph.post.column:analyse"
 POST_PARALLEL = "parsph.post.column:grids_share"

@@ -68,6 +68,12 @@ def test_2d_two_phase_surface_tension_serial_equals_parallel():
 
 
 @pytest.mark.mpi(min_size=2)
+def test_2d_density_weighted_surface_tension_serial_equals_parallel():
+    # its band density rho* is a global sum each step
+    _compare({**CASE_2D, "flow": {"epsilon": 0.5, "surface_tension_form": "density_weighted"}}, 30)
+
+
+@pytest.mark.mpi(min_size=2)
 def test_3d_serial_equals_parallel():
     _compare(CASE_3D, 20)
 
