@@ -12,7 +12,7 @@ errors, steps, neighbour builds and wall time.
 Rayleigh-Plateau (cases/rp2d_L64.yaml at the given L/h, defaults, to t+ = 1.3,
 snapshots every 0.05 t+, under mpirun, then ``post``): the largest gas and
 liquid speeds in units of u0 (stats.csv), builds per step, gas particles in
-the thread (smoothed colour > 0.5) at the snapshot nearest t+ = 0.5, the
+the thread (smoothed colour > 0.5, and > 0.9) at the snapshot nearest t+ = 0.5, the
 break-up time and the droplet radii.
 
 Three variants run back to back: the paper's form, the density-weighted
@@ -98,14 +98,15 @@ def run_drop(label, form, pb, L_over_h):
 
 
 def gas_in_thread(run_dir, t_plus=0.5):
-    """Gas particles with smoothed colour > 0.5 in the snapshot nearest t_plus."""
+    """At the snapshot nearest t_plus: (t+, gas particles with smoothed colour > 0.5,
+    > 0.9 (inside the liquid rather than in a rough interface row))."""
     best = None
     for path in sorted(glob.glob(os.path.join(run_dir, "snapshots", "snap_*.h5"))):
         with h5py.File(path, "r") as f:
             t = float(f.attrs["t_plus"])
             if best is None or abs(t - t_plus) < abs(best[0] - t_plus):
                 ph, c = f["particles/phase"][:], f["particles/color"][:]
-                best = (t, int(((ph == 0) & (c > 0.5)).sum()))
+                best = (t, int(((ph == 0) & (c > 0.5)).sum()), int(((ph == 0) & (c > 0.9)).sum()))
     return best
 
 
@@ -128,7 +129,7 @@ def run_rp(label, form, pb, L_over_h, ranks, out_root):
     u0 = 1.0          # the scene's velocity scale
     v_g = np.array([float(r["max_speed_gas"]) for r in rows]) / u0
     v_l = np.array([float(r["max_speed_liquid"]) for r in rows]) / u0
-    t_gas, n_gas = gas_in_thread(run_dir)
+    t_gas, n_gas, n_gas_deep = gas_in_thread(run_dir)
     drops = sorted((d["radius_over_r0"] for d in s.get("droplets", [])), reverse=True)
     p_b = [float(kv.split("=")[1]) for kv in sets if kv.startswith("flow.background_pressure=")]
     return {"form": label, "background_pressure": p_b[0] if p_b else 0.0,
@@ -136,7 +137,7 @@ def run_rp(label, form, pb, L_over_h, ranks, out_root):
             "max_gas_speed": float(v_g.max()), "median_gas_speed": float(np.median(v_g)),
             "max_liquid_speed": float(v_l.max()),
             "builds_per_step": s["neighbour_builds"] / max(s["steps"], 1), "steps": s["steps"],
-            "gas_in_thread": n_gas, "gas_in_thread_t_plus": t_gas,
+            "gas_in_thread": n_gas, "gas_deep_in_thread": n_gas_deep, "gas_in_thread_t_plus": t_gas,
             "breakup_time_plus": s.get("breakup_time_plus"),
             "droplets_r_over_r0": drops[:3],
             "max_density_error_liquid": s["max_density_error_liquid"],
@@ -161,9 +162,37 @@ def figure(drops, path):
         q = near & (f["phase"] == 0)
         ax.quiver(rel[q, 0], rel[q, 1], f["v"][q, 0], f["v"][q, 1], color="w", width=0.002)
         ax.set_aspect("equal")
-        ax.set_title(f"{rec['form']}: |u| within 4h of the interface\n"
-                     f"gas Ca = {rec['ca_gas']:.1e}, jump {100 * rec['jump_error']:+.2f} %")
+        ax.set_title(f"{rec['form']}\n|u| within 4h of the interface; gas Ca = "
+                     f"{rec['ca_gas']:.1e}, jump {100 * rec['jump_error']:+.2f} %", fontsize=9)
         fig.colorbar(sc, ax=ax, label="|u|")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def figure_rp(recs, path, t_plus=0.5):
+    """Speed of every particle (log colour) in the snapshot nearest t_plus, one panel a variant."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    fig, axes = plt.subplots(len(recs), 1, figsize=(7.2, 2.5 * len(recs)), squeeze=False)
+    for ax, rec in zip(axes[:, 0], recs):
+        best = None
+        for snap in sorted(glob.glob(os.path.join(ROOT, rec["run_dir"], "snapshots", "snap_*.h5"))):
+            with h5py.File(snap, "r") as f:
+                if best is None or abs(f.attrs["t_plus"] - t_plus) < abs(best[0] - t_plus):
+                    best = (float(f.attrs["t_plus"]), f["particles/x"][:], f["particles/v"][:])
+        t, x, v = best
+        speed = np.sqrt((v ** 2).sum(axis=1))
+        sc = ax.scatter(x[:, 0], x[:, 1], c=np.maximum(speed, 1e-3), s=1.5, cmap="magma",
+                        norm=LogNorm(1e-2, 20))
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0.25, 0.75)
+        ax.set_aspect("equal")
+        ax.set_title(f"{rec['form']}: |u| / u0 at t+ = {t:.2f}; gas max over the run "
+                     f"{rec['max_gas_speed']:.1f} u0", fontsize=9)
+        fig.colorbar(sc, ax=ax, label="|u| / u0")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -176,6 +205,7 @@ def main():
     ap.add_argument("--skip-drop", action="store_true")
     ap.add_argument("--skip-rp", action="store_true")
     ap.add_argument("--figure", default=None, help="where to write the drop's velocity figure")
+    ap.add_argument("--figure-rp", default=None, help="where to write the Rayleigh-Plateau speed figure")
     ap.add_argument("--runs", default=os.path.join(ROOT, "runs", "surface_tension_forms"))
     a = ap.parse_args()
     from _out import write_record
@@ -197,17 +227,20 @@ def main():
     if not a.skip_rp:
         rps = [run_rp(*v, a.rp_L, a.ranks, a.runs) for v in VARIANTS]
         print(f"Rayleigh-Plateau 2D L/h = {a.rp_L}, {a.ranks} ranks: form | gas speed max / median "
-              "[u0] | liquid max | builds/step | gas in thread | break-up t+ | drops r/r0 | "
+              "[u0] | liquid max | builds/step | gas in thread c~ > 0.5 / 0.9 | break-up t+ | drops r/r0 | "
               "density error l / g | steps | wall")
         for r in rps:
             drops_txt = ", ".join(f"{x:.2f}" for x in r["droplets_r_over_r0"])
             bt = r["breakup_time_plus"]
             print(f"  {r['form']:30s} {r['max_gas_speed']:.2f} / {r['median_gas_speed']:.2f}  "
-                  f"{r['max_liquid_speed']:.2f}  {r['builds_per_step']:.3f}  {r['gas_in_thread']} "
-                  f"(t+ {r['gas_in_thread_t_plus']:.2f})  {bt if bt is None else round(bt, 3)}  "
+                  f"{r['max_liquid_speed']:.2f}  {r['builds_per_step']:.3f}  {r['gas_in_thread']} / "
+                  f"{r['gas_deep_in_thread']} (t+ {r['gas_in_thread_t_plus']:.2f})  "
+                  f"{bt if bt is None else round(bt, 3)}  "
                   f"{drops_txt}  {100 * r['max_density_error_liquid']:.2f} / "
                   f"{100 * r['max_density_error_gas']:.2f} %  {r['steps']}  {r['wall_seconds']:.0f} s")
         record["rayleigh_plateau"] = rps
+        if a.figure_rp:
+            figure_rp(rps, a.figure_rp)
     write_record("surface_tension_forms", record)
 
 
