@@ -34,12 +34,17 @@ NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 THREAD_EFFICIENCY = 0.8
 # doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2,
 # p_over_theta2, colour: 4; n^: D; the mask, sent as a double: 1); 4 refreshes
-# x 2 directions
-def _ghost_bytes(dim):
-    return 8 * (3 * dim + 5)
+# x 2 directions; the density-weighted CSF form adds acc_st (D) in a fifth
+def _ghost_bytes(dim, weighted=False):
+    return 8 * (3 * dim + 5 + (dim if weighted else 0))
 
 
 MESSAGES_PER_STEP = 8
+
+
+def _messages_per_step(weighted=False):
+    return MESSAGES_PER_STEP + (2 if weighted else 0)
+
 COLLECTIVES_PER_STEP = 4
 # bytes per particle: carried x, v, acc, x_build (4 D doubles), phase, id; stage
 # fields (about 10 + 3 D doubles); int32 Verlet candidates and support list
@@ -78,8 +83,10 @@ def plan(case, ranks, threads=1, nodes=1):
     steps = t_end / dt
     per_step_compute = (planes_max * plane + ghosts) * COST[dim] / DEVELOPED[dim] / (
         threads * (THREAD_EFFICIENCY if threads > 1 else 1.0))
-    halo_bytes = ghosts * _ghost_bytes(dim)
-    per_step_comm = (MESSAGES_PER_STEP + COLLECTIVES_PER_STEP * math.log2(max(ranks, 2))) * \
+    weighted = d.two_phase and d.sigma > 0 and case.flow.surface_tension_form == "density_weighted"
+    halo_bytes = ghosts * _ghost_bytes(dim, weighted)
+    messages = _messages_per_step(weighted)
+    per_step_comm = (messages + COLLECTIVES_PER_STEP * math.log2(max(ranks, 2))) * \
         NETWORK["latency_s"] + halo_bytes / NETWORK["bandwidth_Bps"] if ranks > 1 else 0.0
     wall = steps * (per_step_compute + per_step_comm)
     warnings = []
@@ -94,7 +101,7 @@ def plan(case, ranks, threads=1, nodes=1):
         "nodes": nodes, "rank_limit": limit, "owned_per_rank": owned, "ghosts_per_rank": ghosts,
         "ghost_fraction": ghosts / (owned + ghosts), "plane_imbalance": imbalance,
         "balanced_rank_counts": rank_counts_that_balance(n_side, ranks, limit),
-        "halo_bytes_per_step_per_rank": halo_bytes, "messages_per_step_per_rank": MESSAGES_PER_STEP,
+        "halo_bytes_per_step_per_rank": halo_bytes, "messages_per_step_per_rank": messages,
         "memory_bytes_per_rank": mem, "dt_start": dt, "steps": steps,
         "binding_limit": ("acoustic", "viscous", "capillary", "force")[int(limits.argmin())],
         "seconds_per_step": per_step_compute + per_step_comm, "wall_seconds": wall,

@@ -10,9 +10,11 @@ from parsph.simulation import Simulation
 
 
 @pytest.mark.mpi(min_size=2)
-def test_halo_bytes_and_messages_per_step_match_the_plan():
+@pytest.mark.parametrize("form", ["paper", "density_weighted"])
+def test_halo_bytes_and_messages_per_step_match_the_plan(form):
     comm = MPI.COMM_WORLD
-    case = build_case({"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 32}})
+    case = build_case({"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 32},
+                       "flow": {"surface_tension_form": form}})
     sim = Simulation(case, Slabs(comm, case))
     sim.forces()
     dt, _ = sim.global_dt()
