@@ -45,6 +45,7 @@ bench: setup
 	$(PY) benchmarks/compile_time.py
 	$(PY) benchmarks/throughput.py
 	$(MPIRUN) -n 2 $(PY) benchmarks/throughput.py --cases 2d_L64,2d_L128,2d_L256,3d_L32
+	$(PY) benchmarks/time_to_solution.py --quick --settings default reference weighted
 
 clean:
 	rm -rf runs .pytest_cache
