@@ -26,7 +26,11 @@ from .schema import REQUIRED, CaseError, Key, nonnegative, positive, validate_bl
 __all__ = ["CaseError", "Case", "build_case", "load_case", "apply_overrides", "read_yaml", "SCHEMA"]
 SCENES = tuple(SCENE_MODULES)
 # the largest time-step coefficients documented as stable (integrator.py)
-STABLE_NUMBERS = {"cfl": 1.0, "viscous_number": 0.5, "capillary_number": 1.0, "force_number": 1.0}
+# viscous: Taylor-Green at Re = 0.1, 0.5 and 2 (L/h = 16) with the viscous limit
+# alone binding (cfl = 4, force_number = 4) is stable at 0.25 and blows up at 0.35
+# and 0.5 (tests/integration/test_failures.py); the force limit at its default
+# hides this when both bind
+STABLE_NUMBERS = {"cfl": 1.0, "viscous_number": 0.25, "capillary_number": 1.0, "force_number": 1.0}
 OUTPUT_FIELDS = ("x", "v", "rho", "p", "phase", "id", "color")
 # Verlet skin of the neighbour lists in units of h. 0.3 h adds ~33 % (2D) /
 # ~48 % (3D) candidates, which only the neighbour build and the density pass
@@ -69,7 +73,7 @@ SCHEMA: dict = {
         # the time-step coefficients (integrator.py); above STABLE_NUMBERS the run
         # warns that it is past the documented stability limit (stability experiments)
         "cfl": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
-        "viscous_number": Key("float", 0.125, lambda v: 0 < v <= 2, "in (0, 2]; stable up to 0.5"),
+        "viscous_number": Key("float", 0.125, lambda v: 0 < v <= 2, "in (0, 2]; stable up to 0.25"),
         "capillary_number": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
         "force_number": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
         "stats_every": Key("int", 20, positive, "a positive integer (steps)"),

@@ -13,7 +13,8 @@ CASES = {
     # a drop with a soft liquid (10 % target): capillary waves of the gas band are fastest
     "capillary": ({"scene": "drop", "dim": 2, "resolution": {"L_over_h": 16},
                    "flow": {"density_ratio": 10, "density_error_target": 0.1}}, 300),
-    # Re = 0.5 at the largest stable viscous number: the viscous accelerations bind
+    # Re = 0.5 with the viscous number past its limit (0.5): the force limit on the
+    # viscous accelerations binds and keeps the run stable
     "force": ({"scene": "taylor_green", "resolution": {"L_over_h": 16}, "flow": {"Re": 0.5},
                "time": {"viscous_number": 0.5}}, 600),
 }
