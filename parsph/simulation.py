@@ -341,6 +341,7 @@ def _start(case, slabs, run_dir, overwrite, restart):
     if err:
         raise checkpoint.CheckpointError(err)
     init, state = checkpoint.read_share(path, s)
+    checkpoint.check_format(path, state)
     old = build_case(yaml.safe_load(state["case"]))
     if old.derived != case.derived or old.scene != case.scene or old.flow != case.flow:
         raise checkpoint.CheckpointError(

@@ -25,6 +25,9 @@ from .snapshot import write_snapshot
 log = logging.getLogger("parsph.checkpoint")
 
 _NAME = re.compile(r"^ckpt_(\d+)\.h5$")
+# the layout of a checkpoint (its datasets and state attributes); a restart
+# refuses any other. Files without the attribute have layout 1.
+FORMAT = 1
 
 
 class CheckpointError(RuntimeError):
@@ -45,7 +48,7 @@ def write_checkpoint(run_dir, comm, parts, state, keep):
     n = parts.n_owned
     fields = {name: getattr(parts, name)[:n] for name in CARRIED}
     path = os.path.join(d, f"ckpt_{state['step']:09d}.h5")
-    write_snapshot(path, comm, fields, state)
+    write_snapshot(path, comm, fields, {**state, "checkpoint_format": FORMAT})
     if comm.Get_rank() == 0:
         for old in list_checkpoints(run_dir)[:-keep]:
             os.remove(old)
@@ -86,6 +89,16 @@ def resolve(run_dir, which):
         log.warning("checkpoint %s is unreadable (truncated or incomplete); trying the one before",
                     path)
     raise CheckpointError(f"--restart latest: no readable checkpoint in {checkpoint_dir(run_dir)!r}")
+
+
+def check_format(path, state):
+    """Refuse a checkpoint of another layout, naming both (CheckpointError)."""
+    fmt = int(state.get("checkpoint_format", 1))
+    if fmt != FORMAT:
+        raise CheckpointError(
+            f"--restart: checkpoint {path!r} has layout {fmt} (written by parsph "
+            f"{state.get('version', '?')}); this parsph reads layout {FORMAT} only: restart it "
+            "with the version that wrote it, or start the run again")
 
 
 def read_share(path, comm):

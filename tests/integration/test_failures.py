@@ -185,6 +185,13 @@ def test_checkpoint_of_another_case_and_a_truncated_one(tmp_path):
     # another case (a different flow) is refused, exit 2, one message
     r = _mpirun(2, [case, "--restart", "latest", "--set", "flow.epsilon=0.5"])
     assert r.returncode == 2 and r.stderr.count("written by a different case") == 1, r.stderr[-2000:]
+    # a checkpoint of another layout is refused, naming both layouts
+    with h5py.File(ckpts[-1], "r+") as fh:
+        assert fh.attrs["checkpoint_format"] == 1
+        fh.attrs["checkpoint_format"] = 2
+    r = _mpirun(2, [case, "--restart", "latest"])
+    assert r.returncode == 2 and r.stderr.count("has layout 2") == 1, r.stderr[-2000:]
+    assert "reads layout 1 only" in r.stderr
     # a truncated latest checkpoint: the one before is used, and the log says so
     data = ckpts[-1].read_bytes()
     ckpts[-1].write_bytes(data[: len(data) // 3])
