@@ -14,8 +14,9 @@ run each case::
 
 Each case runs as its own process (``python -m parsph``), its log in
 ``dir/logs/``. On a second call a case whose ``summary.json`` says
-"completed" is kept, one with checkpoints continues with ``--restart
-latest``, any other starts afresh; then every case is post-processed
+"completed" is kept (unless it ended before the study's end time: then it
+continues), one with checkpoints continues with ``--restart latest``, any
+other starts afresh; then every case is post-processed
 (``post``) and the study report is written (:mod:`parsph.post.study_report`).
 Every case is validated before the first one starts.
 """
@@ -90,15 +91,20 @@ def load_study(path):
     return study
 
 
-def _state(run_dir):
-    """'completed', 'restart' (checkpoints to continue from) or 'fresh'."""
+def _state(run_dir, t_end_plus=None):
+    """'completed', 'restart' (checkpoints to continue from) or 'fresh'. A completed
+    run that ended before ``t_end_plus`` (the study's end time was raised) continues."""
     path = os.path.join(run_dir, "summary.json")
+    ck = os.path.join(run_dir, "checkpoints")
+    has_ckpt = os.path.isdir(ck) and any(f.endswith(".h5") for f in os.listdir(ck))
     if os.path.exists(path):
         with open(path) as fh:
-            if json.load(fh).get("status") == "completed":
-                return "completed"
-    ck = os.path.join(run_dir, "checkpoints")
-    if os.path.isdir(ck) and any(f.endswith(".h5") for f in os.listdir(ck)):
+            summary = json.load(fh)
+        if summary.get("status") == "completed":
+            ended = summary.get("t_end_plus", t_end_plus)
+            short = t_end_plus is not None and ended < t_end_plus * (1 - 1e-9)
+            return "restart" if short and has_ckpt else "completed"
+    if has_ckpt:
         return "restart"
     return "fresh"
 
@@ -121,7 +127,7 @@ def run_study(study):
     os.makedirs(os.path.join(study["dir"], "logs"), exist_ok=True)
     env = dict(os.environ, NUMBA_NUM_THREADS=str(study["threads"]))
     for i, case in enumerate(study["cases"], 1):
-        state = _state(case["run_dir"])
+        state = _state(case["run_dir"], case["t_end_plus"])
         label = f"case {i}/{len(study['cases'])} {study['key']} = {case['value']}"
         if state == "completed":
             log.info("%s: completed earlier, kept (%s)", label, case["run_dir"])
@@ -140,7 +146,7 @@ def run_study(study):
             if rc != 0:
                 raise RuntimeError(f"{label} failed (exit status {rc}); see {log_path}")
             log.info("%s: done in %.0f s", label, time.perf_counter() - t0)
-        if not _posted(case["run_dir"]):
+        if state != "completed" or not _posted(case["run_dir"]):
             post_run(case["run_dir"])
     return write_report(study)
 

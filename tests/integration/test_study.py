@@ -66,3 +66,14 @@ def test_taylor_green_study_end_to_end_and_resumable(tmp_path):
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0 and "completed earlier, kept" in out.stderr
     assert os.path.getmtime(study_dir / "L_over_h_16" / "summary.json") == stamp
+    # a raised end time continues the completed runs from their last checkpoints
+    path = _write(tmp_path, base=os.path.join(CASES, "taylor_green2d.yaml"), dir=str(study_dir),
+                  vary={"key": "resolution.L_over_h", "values": [16, 24]},
+                  set=["time.end=0.09", "time.output_every=0.03"])
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0 and out.stderr.count("continuing from its last checkpoint") == 2, \
+        out.stderr[-2000:]
+    for L in (16, 24):
+        s = json.load(open(study_dir / f"L_over_h_{L}" / "summary.json"))
+        assert s["status"] == "completed" and abs(s["t_end_plus"] - 0.09) < 1e-9
+        assert "restarted_from" in s and "analytic" in s        # and post ran again
