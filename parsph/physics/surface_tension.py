@@ -34,15 +34,16 @@ W_ab / theta_a:
 
     F_{b->a} = F_b W_ab / (theta_a c~_b),    sum over liquid a of W_ab / theta_a = c~_b (eq. 2.17),
 
-so the whole of F_b arrives, about a kernel width from where the paper puts
-it, and the gas particle keeps no CSF acceleration. A masked gas particle with
-no liquid within 2h (c~_b = 0, the outer tail of the band: about 0.5 % of the
-total force on the static drop, at up to 5 % of the largest gas acceleration of
-the paper's form) keeps its own force, so the total is the paper's exactly. The geometry (n, the mask
-and each particle's kappa, eqs. 2.16-2.18), the total force and its first
-moment (the curvature is still taken where the paper takes it) are the
+so the whole of F_b arrives, at most 2h from where the paper puts it, and the
+gas particle keeps no CSF acceleration. A masked gas particle with no liquid
+within 2h (c~_b = 0, the outer tail of the band: about 0.5 % of the total force
+on the static drop, at up to 5 % of the largest gas acceleration of the
+paper's form) keeps its own force, so the total force is the paper's exactly.
+The geometry (n, the mask and each particle's kappa, eqs. 2.16-2.18) is the
 paper's; only the carrier changes, from a gas particle (1/rho_g) to liquid
-(1/rho_l).
+(1/rho_l). What it gives and costs (gas currents 4.5x lower in the 2D column;
+the static drop's Laplace jump 16 % low, as the liquid's edge row draws back
+from the gas with nothing pulling the gas after it) is in docs/validation.md.
 
 Two simpler weightings were tried on the static drop (L/h = 24) and rejected:
 Adami's pairwise form with the raw colour lost 20 % of the force within
