@@ -60,6 +60,8 @@ SCHEMA: dict = {
         "gamma_g": Key("float", 1.4, lambda v: v >= 1, ">= 1"),
         "sound_speed_l": Key("float", None, positive,
                              "> 0, or null to derive it from flow.density_error_target", nullable=True),
+        "sound_speed_g": Key("float", None, positive,
+                             "> 0, or null for one B for both phases (the paper's)", nullable=True),
         "density_error_target": Key("float", 0.01, lambda v: 0 < v <= 0.2,
                                     "in (0, 0.2] (relative density fluctuation; the paper's 1 % = 0.01)"),
         "background_pressure": Key("float", 0.0, nonnegative, ">= 0"),
@@ -119,6 +121,7 @@ class Flow:
     gamma_l: float
     gamma_g: float
     sound_speed_l: float | None
+    sound_speed_g: float | None
     density_error_target: float
     background_pressure: float
     csf_zero_net_force: bool
@@ -169,7 +172,8 @@ class Derived:
     sigma: float
     sound_speed_l: float
     sound_speed_g: float
-    B: float
+    B: float                      # eq. 2.12's B of the liquid
+    B_g: float                    # and of the gas: B unless flow.sound_speed_g is given
     theta0: float
     mass_l: float
     mass_g: float
@@ -312,17 +316,27 @@ def derive(scene, dim, res, flow, params):
     mu_l, sigma = sc["mu_l"], sc["sigma"]
     mu_g = mu_l / flow["viscosity_ratio"] if two_phase else mu_l
     target = flow["density_error_target"]
+    own_gas = two_phase and bool(flow["sound_speed_g"])
+    # a gas of its own stiffness holds its band by its own B: the gas_band term
+    # then bounds s_g (the user's choice, checked each step), not s_l
     terms = sound_speed_terms(target, sc["velocity_scale"], sc["capillary_pressure"], rho_l,
-                              flow["gamma_l"], flow["gamma_g"], two_phase, sc["transient_rate"])
+                              flow["gamma_l"], flow["gamma_g"], two_phase and not own_gas,
+                              sc["transient_rate"])
     if flow["sound_speed_l"]:
         s_l, rule = flow["sound_speed_l"], "flow.sound_speed_l"
     else:
         s_l, rule = sound_speed_rule(terms)
-    s_g = gas_sound_speed(s_l, rho_l, rho_g, flow["gamma_l"], flow["gamma_g"]) if two_phase else s_l
+    B = s_l ** 2 * rho_l / flow["gamma_l"]
+    if own_gas:
+        s_g = flow["sound_speed_g"]
+        B_g = s_g ** 2 * rho_g / flow["gamma_g"]
+    else:
+        s_g = gas_sound_speed(s_l, rho_l, rho_g, flow["gamma_l"], flow["gamma_g"]) if two_phase else s_l
+        B_g = B
     theta0 = lattice_number_density(dim, h, dr)
     return Derived(L=L, h=h, dr=dr, n_side=n_side, n_particles=n_side ** dim, rho_l=rho_l,
                    rho_g=rho_g, mu_l=mu_l, mu_g=mu_g, sigma=sigma, sound_speed_l=s_l,
-                   sound_speed_g=s_g, B=s_l ** 2 * rho_l / flow["gamma_l"], theta0=theta0,
+                   sound_speed_g=s_g, B=B, B_g=B_g, theta0=theta0,
                    mass_l=rho_l / theta0, mass_g=rho_g / theta0, t_c=sc["t_c"],
                    velocity_scale=sc["velocity_scale"], two_phase=two_phase,
                    skin=SKIN_OVER_H * h, density_error_target=target,

@@ -407,8 +407,9 @@ def _log_start(sim, restart_path):
                  sim.t_plus, s.size)
     log.info("scene %s, dim %d, %d particles on %d rank(s); h = %.5g, dr = %.5g, t_c = %.5g",
              c.scene, c.dim, sim.n_global, s.size, d.h, d.dr, d.t_c)
-    log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g), set by %s; rule for density "
-             "error <= %.3g %%: %s", d.sound_speed_l, d.sound_speed_g, d.B, d.sound_speed_rule,
+    log.info("sound speeds: liquid %.4g, gas %.4g (B = %.4g%s), set by %s; rule for density "
+             "error <= %.3g %%: %s", d.sound_speed_l, d.sound_speed_g, d.B,
+             f", gas's own B_g = {d.B_g:.4g}" if d.B_g != d.B else "", d.sound_speed_rule,
              100 * d.density_error_target,
              ", ".join(f"{k} {v:.3g}" for k, v in d.sound_speed_terms.items()))
     if "initial_velocity" in c.params:

@@ -58,7 +58,7 @@ class Pipeline:
         self.mass = np.array([d.mass_g, d.mass_l])
         self.rho0 = np.array([d.rho_g, d.rho_l])
         self.gamma = np.array(gam, float)
-        self.b_coeff = np.array([d.B, d.B])
+        self.b_coeff = np.array([d.B_g, d.B])
         self.mu_ab = harmonic_viscosity([d.mu_g, d.mu_l])
         self.m_total = None             # global mass, for the CSF net-force correction
         # per Verlet list (reset when a rebuild hands over a new one): the support

@@ -23,7 +23,7 @@ BLOCK = {
     "velocity": Key("floats", None, None, "a list of dim numbers, or null", nullable=True),
 }
 FLOW_KEYS = {"sigma", "mu_l", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l",
-             "gamma_g", "sound_speed_l", "density_error_target", "background_pressure",
+             "gamma_g", "sound_speed_l", "sound_speed_g", "density_error_target", "background_pressure",
              "csf_zero_net_force", "surface_tension_form"}
 # post hooks ('module:function', imported by post only)
 POST = "parsph.post.analytic:post_hook"

@@ -48,7 +48,7 @@ BLOCK = {
     "initial_velocity": Key("str", "projected", choices=VELOCITIES),
 }
 FLOW_KEYS = {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l", "gamma_g",
-             "sound_speed_l", "density_error_target", "background_pressure",
+             "sound_speed_l", "sound_speed_g", "density_error_target", "background_pressure",
              "csf_zero_net_force", "surface_tension_form"}
 # post hooks ('module:function', imported by post only)
 POST = "parsph.post.column:analyse"

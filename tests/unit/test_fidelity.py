@@ -156,3 +156,21 @@ def test_capillary_limit_uses_the_gas_density():
     d = case.derived
     ts = TimeStep(case)
     assert ts.dt_capillary == pytest.approx(0.25 * math.sqrt(d.rho_g * d.h ** 3 / (2 * math.pi * d.sigma)))
+
+
+def test_a_gas_of_its_own_stiffness():
+    """flow.sound_speed_g: the gas gets B_g = s_g^2 rho_g / gamma_g and the gas_band
+    term no longer bounds s_l; null keeps one B for both phases (the paper's)."""
+    from parsph.stages import Pipeline
+
+    base = {"scene": "rayleigh_plateau", "resolution": {"L_over_h": 32}}
+    one = build_case(base)
+    assert one.derived.B_g == one.derived.B and "gas_band" in one.derived.sound_speed_terms
+    own = build_case({**base, "flow": {"sound_speed_g": 40.0}})
+    d = own.derived
+    assert d.sound_speed_g == 40.0
+    assert d.B_g == pytest.approx(40.0 ** 2 * d.rho_g / own.flow.gamma_g, rel=1e-15)
+    assert "gas_band" not in d.sound_speed_terms
+    assert d.sound_speed_l == pytest.approx(max(d.sound_speed_terms.values()))
+    assert d.sound_speed_l < one.derived.sound_speed_l
+    assert list(Pipeline(own).b_coeff) == [d.B_g, d.B]
