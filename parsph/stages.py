@@ -7,6 +7,8 @@
 | 3     | n, n^, mask (2.16)                  | colour          |
 | 4+5   | curvature (2.18) and du/dt (2.9,    | n^, mask, v,    |
 |       | 2.10, 2.19, 2.20) in one pass       | p/theta^2, 1/theta^2 |
+| 6     | density-weighted CSF only: the gas  | acc_st          |
+|       | band's force to the liquid beside it |                 |
 
 Stages 4 and 5 are fused (one pass over the neighbours): kappa_a needs only
 stage-3 fields of the neighbours, and the CSF force of a only its own kappa.
