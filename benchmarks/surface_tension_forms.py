@@ -24,11 +24,8 @@ to back in one invocation; a JSON record goes to benchmarks/runs/
 field near the interface at the end of each run.
 """
 import argparse
-import csv
 import glob
-import json
 import os
-import subprocess
 import sys
 import time
 
@@ -49,14 +46,15 @@ def laplace_jump(x, p, L, R, band):
 
 
 def _overrides(path, form, pb, extra):
-    """The --set list of a variant: its form and its background pressure pb * p_cap."""
+    """The --set list of a variant (its form, its background pressure pb * p_cap) and p_b."""
     from parsph.case import load_case
 
     sets = [f"flow.surface_tension_form={form}"] + extra
+    p_b = 0.0
     if pb:
-        p_cap = load_case(path, sets).derived.capillary_pressure
-        sets.append(f"flow.background_pressure={pb * p_cap!r}")
-    return sets
+        p_b = pb * load_case(path, sets).derived.capillary_pressure
+        sets.append(f"flow.background_pressure={p_b!r}")
+    return sets, p_b
 
 
 def run_drop(label, form, pb, L_over_h):
@@ -67,7 +65,7 @@ def run_drop(label, form, pb, L_over_h):
     from parsph.simulation import Simulation
 
     path = os.path.join(ROOT, "cases", "drop2d.yaml")
-    case = load_case(path, _overrides(path, form, pb, [f"resolution.L_over_h={L_over_h}"]))
+    case = load_case(path, _overrides(path, form, pb, [f"resolution.L_over_h={L_over_h}"])[0])
     d, R = case.derived, case.params["radius"]
     sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
     t_end = case.time.end * d.t_c
@@ -111,28 +109,20 @@ def gas_in_thread(run_dir, t_plus=0.5):
 
 
 def run_rp(label, form, pb, L_over_h, ranks, out_root):
+    from _runs import run_and_post
+
+    from parsph.io.rundir import read_stats
+
     run_dir = os.path.join(out_root, f"rp2d_L{L_over_h}_{form}_pb{pb:g}")
     base = os.path.join(ROOT, "cases", "rp2d_L64.yaml")
-    sets = _overrides(base, form, pb, [f"resolution.L_over_h={L_over_h}", "time.end=1.3",
-                                       "time.output_every=0.05", f"output.dir={run_dir}"])
-    env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-           "NUMBA_NUM_THREADS": "1"}
-    cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m", "parsph",
-           base, "--overwrite"] + [a for kv in sets for a in ("--set", kv)]
-    subprocess.run(cmd, check=True, env=env, cwd=ROOT, stdout=subprocess.DEVNULL)
-    subprocess.run([sys.executable, "-m", "parsph", "post", run_dir], check=True, env=env, cwd=ROOT,
-                   stdout=subprocess.DEVNULL)
-    with open(os.path.join(run_dir, "summary.json")) as fh:
-        s = json.load(fh)
-    with open(os.path.join(run_dir, "stats.csv")) as fh:
-        rows = list(csv.DictReader(fh))
-    u0 = 1.0          # the scene's velocity scale
-    v_g = np.array([float(r["max_speed_gas"]) for r in rows]) / u0
-    v_l = np.array([float(r["max_speed_liquid"]) for r in rows]) / u0
+    sets, p_b = _overrides(base, form, pb, [f"resolution.L_over_h={L_over_h}", "time.end=1.3",
+                                            "time.output_every=0.05"])
+    s = run_and_post(base, sets, run_dir, ranks)
+    st = read_stats(run_dir)
+    v_g, v_l = st["max_speed_gas"], st["max_speed_liquid"]      # u0 = 1
     t_gas, n_gas, n_gas_deep = gas_in_thread(run_dir)
     drops = sorted((d["radius_over_r0"] for d in s.get("droplets", [])), reverse=True)
-    p_b = [float(kv.split("=")[1]) for kv in sets if kv.startswith("flow.background_pressure=")]
-    return {"form": label, "background_pressure": p_b[0] if p_b else 0.0,
+    return {"form": label, "background_pressure": p_b,
             "L_over_h": L_over_h, "ranks": ranks,
             "max_gas_speed": float(v_g.max()), "median_gas_speed": float(np.median(v_g)),
             "max_liquid_speed": float(v_l.max()),

@@ -21,10 +21,8 @@ written to the dated record in benchmarks/runs/. ``--quick`` is L/h = 32 to
 t+ = 1.3, one round.
 """
 import argparse
-import json
 import os
 import statistics
-import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -37,19 +35,11 @@ SETTINGS = {
 
 
 def run(setting, L, end, ranks, out_root, k):
+    from _runs import run_and_post
+
     run_dir = os.path.join(out_root, f"L{L}_{setting}_{k}")
-    env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-           "NUMBA_NUM_THREADS": "1"}
-    sets = [f"resolution.L_over_h={L}", f"time.end={end}", "time.output_every=0.05",
-            f"output.dir={run_dir}"] + SETTINGS[setting]
-    cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m", "parsph",
-           os.path.join(ROOT, "cases", "rp2d_L64.yaml"), "--overwrite"]
-    subprocess.run(cmd + [a for kv in sets for a in ("--set", kv)], check=True, env=env, cwd=ROOT,
-                   stdout=subprocess.DEVNULL)
-    subprocess.run([sys.executable, "-m", "parsph", "post", run_dir], check=True, env=env, cwd=ROOT,
-                   stdout=subprocess.DEVNULL)
-    with open(os.path.join(run_dir, "summary.json")) as fh:
-        s = json.load(fh)
+    sets = [f"resolution.L_over_h={L}", f"time.end={end}", "time.output_every=0.05"] + SETTINGS[setting]
+    s = run_and_post(os.path.join(ROOT, "cases", "rp2d_L64.yaml"), sets, run_dir, ranks)
     resolved = s.get("density_error_while_neck_resolved") or {}
     return {"setting": setting, "L_over_h": L, "t_end_plus": end, "ranks": ranks,
             "steps": s["steps"], "builds_per_step": s["neighbour_builds"] / max(s["steps"], 1),

@@ -21,6 +21,7 @@ A model of one run on N slabs, from the case alone (no MPI, nothing runs):
 import math
 
 from .integrator import TimeStep
+from .stages import csf_terms
 
 # seconds per owned-or-ghost particle-step on one core, full two-phase physics,
 # from benchmarks/throughput.py on the 2-core development machine (2 ranks x 1
@@ -39,12 +40,7 @@ def _ghost_bytes(dim, weighted=False):
     return 8 * (3 * dim + 5 + (dim if weighted else 0))
 
 
-MESSAGES_PER_STEP = 8
-
-
-def _messages_per_step(weighted=False):
-    return MESSAGES_PER_STEP + (2 if weighted else 0)
-
+MESSAGES_PER_STEP = 8                # 4 refreshes x 2 directions; + 2 for the weighted form
 COLLECTIVES_PER_STEP = 4
 # bytes per particle: carried x, v, acc, x_build (4 D doubles), phase, id; stage
 # fields (about 10 + 3 D doubles); int32 Verlet candidates and support list
@@ -83,9 +79,9 @@ def plan(case, ranks, threads=1, nodes=1):
     steps = t_end / dt
     per_step_compute = (planes_max * plane + ghosts) * COST[dim] / DEVELOPED[dim] / (
         threads * (THREAD_EFFICIENCY if threads > 1 else 1.0))
-    weighted = d.two_phase and d.sigma > 0 and case.flow.surface_tension_form == "density_weighted"
+    weighted = csf_terms(case)[1]
     halo_bytes = ghosts * _ghost_bytes(dim, weighted)
-    messages = _messages_per_step(weighted)
+    messages = MESSAGES_PER_STEP + (2 if weighted else 0)
     per_step_comm = (messages + COLLECTIVES_PER_STEP * math.log2(max(ranks, 2))) * \
         NETWORK["latency_s"] + halo_bytes / NETWORK["bandwidth_Bps"] if ranks > 1 else 0.0
     wall = steps * (per_step_compute + per_step_comm)

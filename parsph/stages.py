@@ -36,6 +36,14 @@ def _no_refresh(names):
     return None
 
 
+def csf_terms(case):
+    """(surface tension on, density-weighted form on) for a case: what the
+    pipeline runs and the planner counts."""
+    d = case.derived
+    on = d.two_phase and d.sigma > 0
+    return on, on and case.flow.surface_tension_form == "density_weighted"
+
+
 class Pipeline:
     """Stages and terms chosen for a case; ``compute`` fills ``parts.acc``."""
 
@@ -49,11 +57,10 @@ class Pipeline:
         self.threshold = normal_threshold(d.h)
         self.sigma = d.sigma
         self.epsilon = f.epsilon
-        self.surface_tension = d.two_phase and d.sigma > 0
+        self.surface_tension, self.weighted = csf_terms(case)
         self.viscous = d.mu_l > 0
         self.interface = d.two_phase and f.epsilon > 0
         self.zero_net_force = self.surface_tension and f.csf_zero_net_force
-        self.weighted = self.surface_tension and f.surface_tension_form == "density_weighted"
         self.csf_net_force = 0.0        # last step's |F_net| / sum |m a_st|
         # per-phase constants, indexed by phase (0 gas, 1 liquid)
         gam = [f.gamma_g, f.gamma_l] if d.two_phase else [f.gamma_l, f.gamma_l]

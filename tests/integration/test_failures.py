@@ -117,38 +117,32 @@ def _run_alone(tmp_path, text, sets):
     return r, json.loads((tmp_path / "run" / "summary.json").read_text())
 
 
-@pytest.mark.parametrize("number, stable", [(0.25, True), (0.5, False)])
-def test_the_documented_viscous_limit_holds_when_it_binds_alone(tmp_path, number, stable):
-    """Creeping Taylor-Green flow with cfl and force_number at their maxima: at
-    the documented viscous number 0.25 the run completes within its target, at
-    0.5 it blows up and stops with a message naming the knob."""
-    r, s = _run_alone(tmp_path, "scene: taylor_green\nresolution: {L_over_h: 16}\nflow: {Re: 0.5}\n"
-                      "time: {end: 1.0, output_every: 1.0}\n",
-                      ["time.cfl=4", "time.force_number=4", f"time.viscous_number={number}"])
-    assert "(binding limit: viscous)" in r.stderr
+# one limit binding alone, every other relaxed (cfl = 4, force_number = 4): the
+# documented stable value completes within its target, a larger one stops with a
+# message naming the knob.  Creeping Taylor-Green flow for the viscous limit; a
+# soft drop (density ratio 10, 10 % target), where a gas particle outruns half
+# its sound speed, for the capillary limit.
+ALONE = {
+    "viscous": ("scene: taylor_green\nresolution: {L_over_h: 16}\nflow: {Re: 0.5}\n"
+                "time: {end: 1.0, output_every: 1.0}\n", ["time.cfl=4", "time.force_number=4"]),
+    "capillary": ("scene: drop\ndim: 2\nresolution: {L_over_h: 16}\n"
+                  "flow: {density_ratio: 10, density_error_target: 0.1}\n"
+                  "time: {end: 2.0, output_every: 1.0}\n",
+                  ["time.cfl=4", "time.force_number=4", "time.viscous_number=2"]),
+}
+
+
+@pytest.mark.parametrize("limit, number, stable", [("viscous", 0.25, True), ("viscous", 0.5, False),
+                                                   ("capillary", 1, True), ("capillary", 2, False)])
+def test_the_documented_limit_holds_when_it_binds_alone(tmp_path, limit, number, stable):
+    text, sets = ALONE[limit]
+    r, s = _run_alone(tmp_path, text, sets + [f"time.{limit}_number={number}"])
+    assert f"(binding limit: {limit})" in r.stderr
     if stable:
         assert r.returncode == 0 and s["status"] == "completed" and s["within_target"], r.stderr[-2000:]
     else:
         assert r.returncode == 1 and s["status"].startswith("failed")
-        assert "time.viscous_number" in r.stderr.split("parsph: run failed:")[1]
-
-
-@pytest.mark.parametrize("number, stable", [(1, True), (2, False)])
-def test_the_documented_capillary_limit_holds_when_it_binds_alone(tmp_path, number, stable):
-    """A soft drop (density ratio 10, 10 % target) with the other limits relaxed:
-    at capillary_number 1 it holds its target, at 2 a gas particle outruns half
-    its sound speed and the run stops naming time.capillary_number."""
-    r, s = _run_alone(tmp_path, "scene: drop\ndim: 2\nresolution: {L_over_h: 16}\n"
-                      "flow: {density_ratio: 10, density_error_target: 0.1}\n"
-                      "time: {end: 2.0, output_every: 1.0}\n",
-                      ["time.cfl=4", "time.force_number=4", "time.viscous_number=2",
-                       f"time.capillary_number={number}"])
-    assert "(binding limit: capillary)" in r.stderr
-    if stable:
-        assert r.returncode == 0 and s["status"] == "completed" and s["within_target"], r.stderr[-2000:]
-    else:
-        assert r.returncode == 1 and s["status"].startswith("failed")
-        assert "time.capillary_number" in r.stderr.split("parsph: run failed:")[1]
+        assert f"time.{limit}_number" in r.stderr.split("parsph: run failed:")[1]
 
 
 # -- bad input never reaches the solver: exit status 2, one message, any rank count
