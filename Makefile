@@ -30,12 +30,16 @@ test: setup
 check: setup
 	.venv/bin/ruff check .
 
-# more ranks than make test: the contract tests on 4, 8 and 13 oversubscribed ranks
-# (the test cases grow to fit the rank count), 8 ranks on an empty Numba cache
+# more ranks than make test: the MPI tests on 4, 8, 13 and 16 oversubscribed ranks
+# (the test cases grow to fit the rank count; 3D up to 8 ranks, and on 5), then
+# tests/scale: the restart matrix (written on 1, 4, 7 ranks, read on 1, 3, 8, 13)
+# and 8 ranks on an empty Numba cache
 test-scale: setup
 	$(MPIRUN) -n 4 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(MPIRUN) -n 5 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi/test_contract.py -k 3d
 	$(MPIRUN) -n 8 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(MPIRUN) -n 13 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(MPIRUN) -n 16 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(PY) -m pytest -q tests/scale
 
 test-slow: setup

@@ -31,6 +31,8 @@ def _parser():
         if name == "plan":
             p.add_argument("--ranks", type=int, metavar="N",
                            help="size a job of N ranks instead of printing the resolved case")
+            p.add_argument("--cores", type=int, metavar="C",
+                           help="size a job of C cores: the ranks x threads split the model runs fastest")
             p.add_argument("--threads", type=int, default=1, metavar="T", help="Numba threads per rank")
             p.add_argument("--nodes", type=int, default=1, metavar="K", help="nodes (for node-hours)")
         if name == "run":
@@ -74,15 +76,28 @@ def main(argv=None):
         print(f"parsph: error: {exc}", file=sys.stderr)
         return 2
     if args.command == "plan":
-        if args.ranks is None:
+        if args.ranks is None and args.cores is None:
             print(case.to_yaml(), end="")
             return 0
-        from .plan import plan, report
-        if args.ranks < 1 or args.threads < 1 or args.nodes < 1:
-            print(f"parsph: error: --ranks {args.ranks}, --threads {args.threads}, --nodes "
-                  f"{args.nodes}: each must be a positive integer", file=sys.stderr)
+        from .plan import plan, recommend, report
+        if args.ranks is not None and args.cores is not None:
+            print("parsph: error: give --ranks N [--threads T] or --cores C, not both", file=sys.stderr)
             return 2
-        p = plan(case, args.ranks, args.threads, args.nodes)
+        bad = [f"--{k} {v}" for k, v in (("ranks", args.ranks), ("cores", args.cores),
+                                           ("threads", args.threads), ("nodes", args.nodes))
+               if v is not None and v < 1]
+        if bad:
+            print(f"parsph: error: {', '.join(bad)}: each must be a positive integer", file=sys.stderr)
+            return 2
+        if args.cores is not None:
+            p = recommend(case, args.cores, args.nodes)
+            if p is None:
+                print(f"parsph: error: --cores {args.cores} on --nodes {args.nodes}: no split "
+                      "into ranks x threads fits the case's rank limit", file=sys.stderr)
+                return 2
+            print(f"recommended for {args.cores} cores: {p['ranks']} ranks x {p['threads']} threads")
+        else:
+            p = plan(case, args.ranks, args.threads, args.nodes)
         print("\n".join(report(p)))
         return 0
     if args.command == "compile":

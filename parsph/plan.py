@@ -15,12 +15,18 @@ A model of one run on N slabs, from the case alone (no MPI, nothing runs):
   speed adds to the acoustic limit as it develops, so it is a lower bound);
 * wall time and node-hours from per-particle-step costs measured by
   ``make bench`` on a 2-core workstation (:data:`COST`) and network latency
-  and bandwidth parameters (:data:`NETWORK`); thread efficiency is a parameter
-  too (:data:`THREAD_EFFICIENCY`), not yet measured beyond 2 threads.
+  and bandwidth parameters (:data:`NETWORK`); threads inside a rank follow
+  Amdahl's law with the serial share of a step and the efficiency of the
+  threaded pair loops measured by ``benchmarks/threads.py`` (:data:`THREADS`);
+* with ``--cores C`` instead of ``--ranks``, the ranks x threads split of C
+  cores that the model runs fastest (:func:`recommend`).
 """
 import math
 
+import numpy as np
+
 from .integrator import TimeStep
+from .particles import DTYPES, width
 from .stages import csf_terms
 
 # seconds per owned-or-ghost particle-step on one core, full two-phase physics,
@@ -32,7 +38,12 @@ COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
 # 0.43 (3D) of the lattice throughput
 DEVELOPED = {2: 0.79, 3: 0.43}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
-THREAD_EFFICIENCY = 0.8
+# a step on T threads takes t1 ((1 - serial) / (T efficiency) + serial): serial is the
+# share of a one-thread step outside the Numba-threaded loops (ghost path, net CSF
+# force, time step, update), efficiency that of the threaded loops at 2 threads
+# (benchmarks/threads.py on developed-flow checkpoints, docs/performance.md); held
+# at its 2-thread value for more threads, which this machine cannot measure
+THREADS = {2: {"serial": 0.068, "efficiency": 0.99}, 3: {"serial": 0.05, "efficiency": 0.98}}
 # doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2,
 # p_over_theta2, colour: 4; n^: D; the mask, sent as a double: 1); 4 refreshes
 # x 2 directions; the density-weighted CSF form adds acc_st (D) in a fifth
@@ -42,18 +53,52 @@ def _ghost_bytes(dim, weighted=False):
 
 MESSAGES_PER_STEP = 8                # 4 refreshes x 2 directions; + 2 for the weighted form
 COLLECTIVES_PER_STEP = 4
-# bytes per particle: carried x, v, acc, x_build (4 D doubles), phase, id; stage
-# fields (about 10 + 3 D doubles); int32 Verlet candidates and support list
-def _bytes_per_particle(dim, h_over_dr, skin_over_h):
-    cand = (math.pi if dim == 2 else 4 / 3 * math.pi) * ((2 + skin_over_h) * h_over_dr) ** dim
-    supp = (math.pi if dim == 2 else 4 / 3 * math.pi) * (2 * h_over_dr) ** dim
-    return 8 * 4 * dim + 9 + 8 * (10 + 3 * dim) + 4 * (cand + supp)
+def _ball(dim, radius_over_dr):
+    """Lattice sites within a radius (in lattice spacings): the ball's volume."""
+    return (math.pi if dim == 2 else 4 / 3 * math.pi) * radius_over_dr ** dim
+
+
+def memory_model(dim, owned, ghosts, h_over_dr, skin_over_h):
+    """Bytes of one rank's arrays, as :meth:`parsph.simulation.Simulation.memory_bytes`
+    counts them: every field of :data:`parsph.particles.DTYPES` for owned and
+    ghost particles (x_build for the owned only), and per owned particle the
+    CSR offsets, the int32 Verlet list (candidates within 2h + skin) and the
+    support list drawn from it (allocated at the Verlet list's size)."""
+    per = sum(np.dtype(t).itemsize * width(name, dim) for name, t in DTYPES.items())
+    x_build = 8 * dim
+    cand = _ball(dim, (2 + skin_over_h) * h_over_dr)
+    return {"particles": (owned + ghosts) * per - ghosts * x_build,
+            "neighbour_lists": owned * (8 + 4 + 2 * 4 * cand)}
 
 
 def rank_counts_that_balance(n_planes, near, limit):
     """Rank counts up to ``limit`` that divide the lattice planes evenly, nearest ``near`` first."""
     ok = [r for r in range(1, limit + 1) if n_planes % r == 0]
     return sorted(ok, key=lambda r: (abs(r - near), r))[:4]
+
+
+def thread_factor(dim, threads):
+    """Time of a step on ``threads`` threads over its time on one (:data:`THREADS`)."""
+    m = THREADS[dim]
+    if threads <= 1:
+        return 1.0
+    return (1 - m["serial"]) / (threads * m["efficiency"]) + m["serial"]
+
+
+def recommend(case, cores, nodes=1):
+    """The plan of the ranks x threads split of ``cores`` that the model runs
+    fastest: threads divide the cores of a node, ranks stay within the rank limit."""
+    per_node = max(1, cores // nodes)
+    best = None
+    for threads in range(1, per_node + 1):
+        if per_node % threads or cores % threads:
+            continue
+        p = plan(case, cores // threads, threads, nodes)
+        if p["ranks"] > p["rank_limit"]:
+            continue
+        if best is None or p["wall_seconds"] < best["wall_seconds"]:
+            best = p
+    return best
 
 
 def plan(case, ranks, threads=1, nodes=1):
@@ -70,15 +115,15 @@ def plan(case, ranks, threads=1, nodes=1):
     planes_max = math.ceil(n_side / ranks)
     imbalance = planes_max / (n_side / ranks) - 1
     skin_over_h = d.skin / d.h
-    mem = (owned * 1.0 + ghosts) * _bytes_per_particle(dim, case.resolution.h_over_dr, skin_over_h)
+    mem_parts = memory_model(dim, planes_max * plane, ghosts, case.resolution.h_over_dr, skin_over_h)
     # steps: the smallest limit at the start, with the scene's velocity scale
     ts = TimeStep(case)
     limits = ts._limits(d.velocity_scale, 0.0)
     dt = float(min(limits))
     t_end = case.time.end * d.t_c
     steps = t_end / dt
-    per_step_compute = (planes_max * plane + ghosts) * COST[dim] / DEVELOPED[dim] / (
-        threads * (THREAD_EFFICIENCY if threads > 1 else 1.0))
+    per_step_compute = (planes_max * plane + ghosts) * COST[dim] / DEVELOPED[dim] * \
+        thread_factor(dim, threads)
     weighted = csf_terms(case)[1]
     halo_bytes = ghosts * _ghost_bytes(dim, weighted)
     messages = MESSAGES_PER_STEP + (2 if weighted else 0)
@@ -98,7 +143,8 @@ def plan(case, ranks, threads=1, nodes=1):
         "ghost_fraction": ghosts / (owned + ghosts), "plane_imbalance": imbalance,
         "balanced_rank_counts": rank_counts_that_balance(n_side, ranks, limit),
         "halo_bytes_per_step_per_rank": halo_bytes, "messages_per_step_per_rank": messages,
-        "memory_bytes_per_rank": mem, "dt_start": dt, "steps": steps,
+        "memory_bytes_per_rank": sum(mem_parts.values()),
+        "memory_bytes_per_rank_parts": mem_parts, "dt_start": dt, "steps": steps,
         "binding_limit": ("acoustic", "viscous", "capillary", "force")[int(limits.argmin())],
         "seconds_per_step": per_step_compute + per_step_comm, "wall_seconds": wall,
         "node_hours": wall / 3600 * nodes, "warnings": warnings,
@@ -118,11 +164,13 @@ def report(p):
         f"{', '.join(map(str, p['balanced_rank_counts']))})",
         f"halo: {p['halo_bytes_per_step_per_rank'] / 1e6:.3g} MB and {p['messages_per_step_per_rank']} "
         "messages per rank per step",
-        f"memory: {p['memory_bytes_per_rank'] / gb:.3g} GiB per rank (arrays and neighbour lists; "
-        "add ~0.3 GiB per process for Python, Numba and MPI)",
+        f"memory: {p['memory_bytes_per_rank'] / gb:.3g} GiB on the largest rank (particle arrays "
+        f"{p['memory_bytes_per_rank_parts']['particles'] / gb:.3g}, neighbour lists "
+        f"{p['memory_bytes_per_rank_parts']['neighbour_lists'] / gb:.3g}; add ~0.3 GiB per process "
+        "for Python, Numba and MPI)",
         f"steps: {p['steps']:,.0f} (dt {p['dt_start']:.3g} at the start, {p['binding_limit']} limit; "
         "a lower bound: fast flows shorten dt)",
         f"estimate: {p['seconds_per_step']:.3g} s per step, wall {p['wall_seconds'] / 3600:.3g} h, "
-        f"{p['node_hours']:.3g} node-hours (model: parsph/plan.py COST, NETWORK, THREAD_EFFICIENCY)",
+        f"{p['node_hours']:.3g} node-hours (model: parsph/plan.py COST, DEVELOPED, NETWORK, THREADS)",
     ]
     return lines + [f"WARNING: {w}" for w in p["warnings"]]

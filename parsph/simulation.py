@@ -122,6 +122,14 @@ class Simulation:
         self.timers["stages"] += t3 - t2
         self.n_pairs = int(nbr[0][-1])
 
+    def memory_bytes(self):
+        """Bytes of this rank's arrays: the particles' fields (owned and ghosts)
+        and the neighbour lists (the Verlet list and the support list of stage 1);
+        what ``parsph plan`` models (``plan.memory_model``)."""
+        parts = sum(a.nbytes for a in vars(self.parts).values() if isinstance(a, np.ndarray))
+        verlet = sum(a.nbytes for a in (self.nbr or ()))
+        return {"particles": parts, "neighbour_lists": verlet + self.pipeline.list_bytes()}
+
     @property
     def n_support(self):
         """Pairs within the kernel support 2h at the last force evaluation (owned rows)."""
@@ -528,6 +536,7 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
         "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
         "support_pairs_per_step": s.total(sim.n_support),
         "neighbour_builds": sim.n_builds,
+        "array_bytes_per_rank_max": int(s.max([sum(sim.memory_bytes().values())])[0]),
         "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
         "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,
         "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status})

@@ -161,6 +161,10 @@ class Pipeline:
         if self.surface_tension:
             self._remove_net_csf_force(parts, reduce_sum)
 
+    def list_bytes(self):
+        """Bytes of the support list (sized like the Verlet list it is drawn from)."""
+        return sum(a.nbytes for a in (self._support_nbr, self._n_support_nbr) if a is not None)
+
     def support_pairs(self):
         """Number of pairs within 2h at the last ``compute`` (0 before the first)."""
         return 0 if self._n_support_nbr is None else int(self._n_support_nbr.sum())

@@ -212,21 +212,20 @@ def _r2(xs, t, xa, ya, za, sx, sy, sz, dim3):
 
 
 @njit(parallel=True, cache=True)
-def _cell_pass(xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, fill,
-               counts, offsets, nbr):
-    """One pass over the cells (threads take cells): for each owned particle of a
-    cell, its candidates in the (2 reach + 1)^dim cells around it. ``fill`` False
-    counts them into ``counts``; True writes them at ``offsets`` and sorts them
-    by their keys ``ks``. Working per cell finds the neighbour cells once per cell, not per
+def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
+               fill, counts, offsets, nbr):
+    """One pass over the ``active`` cells (those holding owned particles; threads
+    take cells): for each owned particle of a cell, its candidates in the
+    (2 reach + 1)^dim cells around it. ``fill`` False counts them into
+    ``counts``; True writes them at ``offsets`` and sorts them by their keys
+    ``ks``. Working per cell finds the neighbour cells once per cell, not per
     particle; ``xs``, ``ks`` are positions and keys in cell order (contiguous
     reads in the inner loop)."""
     dim = xs.shape[1]
     dim3 = dim == 3
     nnc = (2 * reach + 1) ** dim
-    ncell = start.shape[0] - 1
-    for c in prange(ncell):
-        if start[c] == start[c + 1]:
-            continue
+    for j in prange(active.shape[0]):
+        c = active[j]
         cells = np.empty(nnc, np.int64)
         shift = np.empty((nnc, dim))
         _neighbour_cells(c, shape, periodic, reach, length, cells, shift)
@@ -290,7 +289,11 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     reach = REACH
     shape = grid_shape(length, support, periodic, reach)
     edge = length / shape
-    _, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
+    cell_of, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
+    # the threads share out only the cells that hold owned particles: a slab's
+    # ghost-only layers at its two faces would otherwise fall to the first and
+    # the last thread, which find nothing to do there
+    active = np.flatnonzero(np.bincount(cell_of[:n_owned], minlength=len(start) - 1))
     counts = np.zeros(n_owned, np.int64)
     r2max = support * support
     offsets = np.zeros(n_owned + 1, np.int64)
@@ -298,12 +301,12 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     dummy = np.empty(0, np.int32)
     xs = np.ascontiguousarray(x[order])
     ks = key[order]
-    _cell_pass(xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, False,
-               counts, offsets, dummy)
+    _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
+               False, counts, offsets, dummy)
     np.cumsum(counts, out=offsets[1:])
     nbr = np.empty(offsets[-1], np.int32)
-    _cell_pass(xs, ks, n_owned, start, order, shape, periodic, reach, length, r2max, True,
-               counts, offsets, nbr)
+    _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
+               True, counts, offsets, nbr)
     return offsets, nbr
 
 

@@ -1,15 +1,19 @@
 """Serial = parallel: the same case on 1 rank and on this job's ranks agrees.
 
 Run under ``mpirun -n 2`` and ``mpirun -n 3 --oversubscribe`` with
-``python -m pytest --with-mpi tests/mpi``. Each test runs the case on
+``python -m pytest --with-mpi tests/mpi`` (make test), and on 4, 5 (3D only),
+8, 13 and 16 ranks by make test-scale. Each test runs the case on
 COMM_WORLD and, on rank 0, again on COMM_SELF, and compares the states
-sorted by id.
+sorted by id. The cases grow with the rank count (``helpers.fits``): from 10
+ranks on, the 2D case sits at its rank limit (slabs one halo wide) and its
+lattice planes do not divide evenly among the ranks (13, 16).
 """
 import numpy as np
 import pytest
 from mpi4py import MPI
 
 from parsph.case import build_case
+from parsph.decomposition.balance import max_slabs
 from parsph.decomposition.slabs import Slabs
 from parsph.simulation import Simulation
 
@@ -75,7 +79,21 @@ def test_2d_density_weighted_surface_tension_serial_equals_parallel():
 
 @pytest.mark.mpi(min_size=2)
 def test_3d_serial_equals_parallel():
+    if MPI.COMM_WORLD.Get_size() > 8:
+        # the 3D case grows to L/h 30 at 13 ranks (91 125 particles): too much for 2 cores
+        pytest.skip("3D contract runs on up to 8 ranks (make test-scale: 4, 5, 8)")
     _compare(CASE_3D, 20)
+
+
+@pytest.mark.mpi(min_size=10)
+def test_2d_case_sits_at_the_rank_limit_with_uneven_planes():
+    """What make test-scale's 13 and 16 ranks cover: slabs one halo wide and
+    whole lattice planes that the ranks cannot share evenly."""
+    case = build_case(CASE_2D)
+    d, size = case.derived, MPI.COMM_WORLD.Get_size()
+    assert max_slabs(d.L, 2 * d.h + d.skin) == size
+    if size in (13, 16):
+        assert d.n_side % size != 0
 
 
 @pytest.mark.mpi(min_size=2)

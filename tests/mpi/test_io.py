@@ -135,3 +135,38 @@ def test_parallel_post_equals_serial_post():
             assert a["radius_over_r0"] == pytest.approx(b["radius_over_r0"], rel=1e-9)
 
     _on_root(comm, check)
+
+
+@pytest.mark.mpi(min_size=2)
+@pytest.mark.parametrize("compression", [None, 4])
+def test_collective_writes_with_a_rank_that_owns_nothing(compression):
+    """Rank 0 owns no particle: it still joins the collective checkpoint and
+    snapshot writes, and the files hold every other rank's rows exactly."""
+    from parsph.io.checkpoint import read_share, write_checkpoint
+    from parsph.io.snapshot import write_snapshot
+    from parsph.particles import Particles
+
+    comm = MPI.COMM_WORLD
+    rank, size = comm.Get_rank(), comm.Get_size()
+    base = _shared_dir(comm)
+    rng = np.random.default_rng(7)
+    n_all = 50 * (size - 1)
+    x_all, v_all = rng.random((n_all, 2)), rng.standard_normal((n_all, 2))
+    mine = np.arange(n_all)[(np.arange(n_all) % (size - 1)) + 1 == rank]     # none on rank 0
+    parts = Particles(2, x_all[mine], v_all[mine], (mine % 2).astype(np.int8), mine)
+    write_checkpoint(base, comm, parts, {"step": 7, "t": 0.5}, keep=2)
+    snap = os.path.join(base, "snap.h5")
+    write_snapshot(snap, comm, {"id": parts.id, "x": parts.x}, {"t": 0.5}, compression=compression)
+    fields, state = read_share(list_checkpoints(base)[-1], comm)
+    got = {k: np.concatenate(comm.allgather(fields[k])) for k in ("id", "x", "v")}
+    assert int(state["step"]) == 7 and len(got["id"]) == n_all
+    o = np.argsort(got["id"])
+    assert np.array_equal(got["id"][o], np.arange(n_all))
+    assert np.array_equal(got["x"][o], x_all) and np.array_equal(got["v"][o], v_all)
+
+    def check():
+        with h5py.File(snap) as fh:
+            ids, x = fh["particles/id"][()], fh["particles/x"][()]
+        assert np.array_equal(x[np.argsort(ids)], x_all)
+
+    _on_root(comm, check)

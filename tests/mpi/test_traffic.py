@@ -31,3 +31,27 @@ def test_halo_bytes_and_messages_per_step_match_the_plan(form):
           f"{model['messages_per_step_per_rank']} planned")
     assert mean_bytes == pytest.approx(model["halo_bytes_per_step_per_rank"], rel=0.10)
     assert sent["messages"] == model["messages_per_step_per_rank"]
+
+
+@pytest.mark.mpi(min_size=1)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_memory_per_rank_matches_the_plan(dim):
+    """The arrays a rank holds (particles with ghosts, neighbour lists) on its
+    largest slab, against ``plan``'s memory model, each part within 10 %."""
+    comm = MPI.COMM_WORLD
+    res = {"L_over_h": 32} if dim == 2 else {"L_over_h": 20, "h_over_dr": 1.5}
+    case = build_case({"scene": "rayleigh_plateau", "dim": dim, "resolution": res})
+    if comm.Get_size() > int(case.derived.L / (2 * case.derived.h + case.derived.skin)):
+        pytest.skip("more ranks than this case has slabs")
+    sim = Simulation(case, Slabs(comm, case))
+    sim.forces()
+    for _ in range(10):
+        sim.advance(sim.global_dt()[0])
+    mine = sim.memory_bytes()
+    largest = comm.allreduce((sum(mine.values()), comm.Get_rank()), op=MPI.MAX)[1]
+    got = comm.bcast(mine, root=largest)
+    model = plan(case, comm.Get_size())["memory_bytes_per_rank_parts"]
+    print(f"{dim}D memory on the largest rank: " + ", ".join(
+        f"{k} {got[k] / 1e6:.3f} MB measured, {model[k] / 1e6:.3f} MB planned" for k in got))
+    for k in got:
+        assert got[k] == pytest.approx(model[k], rel=0.10), k
