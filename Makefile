@@ -49,6 +49,8 @@ bench: setup
 	$(PY) benchmarks/compile_time.py
 	$(PY) benchmarks/throughput.py
 	$(MPIRUN) -n 2 $(PY) benchmarks/throughput.py --cases 2d_L64,2d_L128,2d_L256,3d_L32
+	$(PY) benchmarks/threads.py --case 2d_L128 --steps 60 --rounds 1
+	$(PY) benchmarks/plan_check.py
 	$(PY) benchmarks/time_to_solution.py --quick --settings default reference weighted
 
 clean:

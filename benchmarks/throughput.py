@@ -39,6 +39,7 @@ CASES = {
     "2d_L64": {"dim": 2, "resolution": {"L_over_h": 64, "h_over_dr": 2.0}, "steps": 100},
     "2d_L128": {"dim": 2, "resolution": {"L_over_h": 128, "h_over_dr": 2.0}, "steps": 40},
     "2d_L256": {"dim": 2, "resolution": {"L_over_h": 256, "h_over_dr": 2.0}, "steps": 10},
+    "2d_L512": {"dim": 2, "resolution": {"L_over_h": 512, "h_over_dr": 2.0}, "steps": 3},
     "3d_L32": {"dim": 3, "resolution": {"L_over_h": 32, "h_over_dr": 1.5625}, "steps": 10},
     "3d_L64": {"dim": 3, "resolution": {"L_over_h": 64, "h_over_dr": 1.5625}, "steps": 3},
 }

@@ -43,7 +43,7 @@ NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # force, time step, update), efficiency that of the threaded loops at 2 threads
 # (benchmarks/threads.py on developed-flow checkpoints, docs/performance.md); held
 # at its 2-thread value for more threads, which this machine cannot measure
-THREADS = {2: {"serial": 0.068, "efficiency": 0.99}, 3: {"serial": 0.05, "efficiency": 0.98}}
+THREADS = {2: {"serial": 0.067, "efficiency": 0.96}, 3: {"serial": 0.040, "efficiency": 0.99}}
 # doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2,
 # p_over_theta2, colour: 4; n^: D; the mask, sent as a double: 1); 4 refreshes
 # x 2 directions; the density-weighted CSF form adds acc_st (D) in a fifth
@@ -122,8 +122,8 @@ def plan(case, ranks, threads=1, nodes=1):
     dt = float(min(limits))
     t_end = case.time.end * d.t_c
     steps = t_end / dt
-    per_step_compute = (planes_max * plane + ghosts) * COST[dim] / DEVELOPED[dim] * \
-        thread_factor(dim, threads)
+    per_step_lattice = (planes_max * plane + ghosts) * COST[dim] * thread_factor(dim, threads)
+    per_step_compute = per_step_lattice / DEVELOPED[dim]
     weighted = csf_terms(case)[1]
     halo_bytes = ghosts * _ghost_bytes(dim, weighted)
     messages = MESSAGES_PER_STEP + (2 if weighted else 0)
@@ -147,6 +147,8 @@ def plan(case, ranks, threads=1, nodes=1):
         "memory_bytes_per_rank_parts": mem_parts, "dt_start": dt, "steps": steps,
         "binding_limit": ("acoustic", "viscous", "capillary", "force")[int(limits.argmin())],
         "seconds_per_step": per_step_compute + per_step_comm, "wall_seconds": wall,
+        # on the initial lattice (few rebuilds): what benchmarks/plan_check.py measures
+        "seconds_per_step_lattice": per_step_lattice + per_step_comm,
         "node_hours": wall / 3600 * nodes, "warnings": warnings,
     }
 

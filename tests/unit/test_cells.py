@@ -1,4 +1,5 @@
 """Cell-linked-list neighbour search against brute force."""
+import numba
 import numpy as np
 import pytest
 
@@ -36,3 +37,22 @@ def test_balancer_does_not_churn_when_the_best_reachable_imbalance_is_met():
     assert not should_rebalance(0.16, 0.10, reached=0.12)
     assert should_rebalance(0.18, 0.10, reached=0.12)
     assert not should_rebalance(0.08, 0.10, reached=0.0)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 Numba threads")
+def test_lists_do_not_depend_on_the_thread_count():
+    """Threads take the cells that hold owned particles; the lists (order by id
+    included) are the same on 1 and on 2 threads, so runs are too."""
+    rng = np.random.default_rng(3)
+    x = rng.random((3000, 2)) * np.array([0.5, 1.0])
+    # owned in the middle of the slab, ghost-only layers at both faces
+    owned = (x[:, 0] > 0.1) & (x[:, 0] < 0.4)
+    x = np.concatenate([x[owned], x[~owned]])
+    ids = rng.permutation(len(x))
+    args = (x, int(owned.sum()), np.zeros(2), np.array([0.5, 1.0]), (False, True), 0.05)
+    lists = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        lists.append(build_neighbour_list(*args, ids=ids))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert all(np.array_equal(a, b) for a, b in zip(*lists))

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from parsph.case import load_case
-from parsph.plan import plan
+from parsph.plan import plan, recommend, thread_factor
 
 from ..conftest import ROOT
 
@@ -59,3 +59,22 @@ def test_plan_warns_past_the_rank_limit_and_counts_ghosts():
     assert p["ghosts_per_rank"] == round(2 * 2.3 * 1.5625 * 200 ** 2) == plan(case, 8)["ghosts_per_rank"]
     assert plan(case, 25)["plane_imbalance"] == 0 and plan(case, 32)["plane_imbalance"] > 0.1
     assert plan(case, 32)["balanced_rank_counts"][0] in (25, 40)
+
+
+def test_plan_cores_recommends_the_fastest_feasible_split():
+    case = load_case(os.path.join(ROOT, "cases", "rp3d_L128.yaml"))
+    best = recommend(case, 256, nodes=4)
+    feasible = [plan(case, 256 // t, t, 4) for t in (1, 2, 4, 8, 16, 32, 64)]
+    feasible = [p for p in feasible if p["ranks"] <= p["rank_limit"]]
+    assert best["ranks"] * best["threads"] == 256 and best["ranks"] <= best["rank_limit"]
+    assert best["wall_seconds"] == min(p["wall_seconds"] for p in feasible)
+    # 256 single-thread ranks would exceed the 55 slabs L/h = 128 allows
+    assert best["threads"] > 1
+    # Amdahl: the second thread buys less than a second rank's worth of speed
+    assert 0.5 < thread_factor(3, 2) < 0.56 and thread_factor(3, 1) == 1.0
+    r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, "cases", "rp3d_L128.yaml"),
+                        "--cores", "256", "--nodes", "4"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0 and f"{best['ranks']} ranks x {best['threads']} threads" in r.stdout
+    r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, "cases", "rp3d_L128.yaml"),
+                        "--cores", "8", "--ranks", "8"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "not both" in r.stderr
