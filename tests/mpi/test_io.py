@@ -38,8 +38,8 @@ def _shared_dir(comm):
     return comm.bcast(d, root=0)
 
 
-def _run(comm, run_dir, max_steps, restart=None, compression=None):
-    raw = {**RAW, "time": {**RAW["time"], "max_steps": max_steps},
+def _run(comm, run_dir, max_steps, restart=None, compression=None, end=None):
+    raw = {**RAW, "time": {**RAW["time"], "max_steps": max_steps, **({"end": end} if end else {})},
            "output": {"dir": run_dir, "compression": compression}}
     case = build_case(raw)
     return run(case, Slabs(comm, case), run_dir, overwrite=restart is None, restart=restart)
@@ -119,7 +119,7 @@ def test_parallel_post_equals_serial_post():
     comm = MPI.COMM_WORLD
     base = _shared_dir(comm)
     run_dir = os.path.join(base, "run")
-    _run(comm, run_dir, 150)
+    _run(comm, run_dir, None, end=0.0105)        # 6 snapshots on any rank count
     par = post_run(run_dir, reader=SnapshotReader(comm))
     assert (par is None) == (comm.Get_rank() != 0)
 

@@ -8,12 +8,14 @@ from parsph.decomposition.slabs import Slabs
 from parsph.plan import plan
 from parsph.simulation import Simulation
 
+from ..helpers import fits
+
 
 @pytest.mark.mpi(min_size=2)
 @pytest.mark.parametrize("form", ["paper", "density_weighted"])
 def test_halo_bytes_and_messages_per_step_match_the_plan(form):
     comm = MPI.COMM_WORLD
-    case = build_case({"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": 32},
+    case = build_case({"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": fits(32)},
                        "flow": {"surface_tension_form": form}})
     sim = Simulation(case, Slabs(comm, case))
     sim.forces()
@@ -39,10 +41,10 @@ def test_memory_per_rank_matches_the_plan(dim):
     """The arrays a rank holds (particles with ghosts, neighbour lists) on its
     largest slab, against ``plan``'s memory model, each part within 10 %."""
     comm = MPI.COMM_WORLD
-    res = {"L_over_h": 32} if dim == 2 else {"L_over_h": 20, "h_over_dr": 1.5}
+    if dim == 3 and comm.Get_size() > 8:
+        pytest.skip("3D on up to 8 ranks (the case grows with the rank count)")
+    res = {"L_over_h": fits(32)} if dim == 2 else {"L_over_h": fits(20, even=True), "h_over_dr": 1.5}
     case = build_case({"scene": "rayleigh_plateau", "dim": dim, "resolution": res})
-    if comm.Get_size() > int(case.derived.L / (2 * case.derived.h + case.derived.skin)):
-        pytest.skip("more ranks than this case has slabs")
     sim = Simulation(case, Slabs(comm, case))
     sim.forces()
     for _ in range(10):
