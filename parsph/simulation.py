@@ -73,6 +73,7 @@ class Simulation:
         self.max_density_error = np.zeros(2)
         self.target_warned = [False, False]
         self.max_speed = 0.0
+        self.force_bound = False       # the force limit has bound a step (check_step)
         self.dt0 = None                # the first time step of this process (the collapse check)
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
@@ -160,6 +161,16 @@ class Simulation:
         d = self.case.derived
         when = f"at step {self.step} (t+ {self.t_plus:.4f})"
         self.checked_limit = limit
+        if limit == "force" and not self.force_bound:
+            self.force_bound = True
+            warn = log.warning if self.slabs.is_root() else log.debug
+            ts = self.steps
+            a_max = ts.h * (ts.force_number / self.limits[3]) ** 2
+            warn("the force limit binds %s: the largest acceleration is %.3g (sound speed)^2 / h, so "
+                 "a particle gains about %.2g of its sound speed per step; forces this strong break "
+                 "weak compressibility whatever the time step (check flow.epsilon, flow.sigma, the "
+                 "initial velocities)", when, a_max * ts.h / ts.s_max ** 2,
+                 a_max * self.limits[3] / ts.s_max)
         self.density_error = err
         self.max_speed = float(max(speed))
         np.maximum(self.max_density_error, err, out=self.max_density_error)
@@ -179,8 +190,7 @@ class Simulation:
                 raise RunFailed(
                     f"{PHASES[k]} particle at speed {speed[k]:.4g} > {MACH_LIMIT} x its sound speed "
                     f"{sound[k]:.4g} {when}{self._locate('speed_' + PHASES[k])}: weak compressibility no "
-                    f"longer holds; likely cause: a blow-up or spurious currents (lower {self._knob()}, "
-                    "raise flow.sound_speed_l)")
+                    f"longer holds; likely cause: {self._cause_of_speed()}")
         for k in phases:
             if err[k] > BLOWUP_DENSITY_ERROR:
                 raise RunFailed(
@@ -201,6 +211,13 @@ class Simulation:
                             "the run is outside its accuracy envelope (raise flow.sound_speed_l, or "
                             "leave it null to derive it from the target)",
                             PHASES[k], 100 * err[k], 100 * target, when)
+
+    def _cause_of_speed(self):
+        if self.force_bound:
+            return ("forces too strong for weak compressibility: the force limit bound, i.e. "
+                    "|a| h > (sound speed)^2 (a smaller time.force_number does not help; lower "
+                    "flow.epsilon or flow.sigma, or raise flow.sound_speed_l)")
+        return f"a blow-up or spurious currents (lower {self._knob()}, raise flow.sound_speed_l)"
 
     def _knob(self):
         """The case key of the time-step limit that bound the step that led here."""

@@ -225,3 +225,20 @@ def test_a_time_step_forced_past_the_acoustic_limit_is_detected(tmp_path):
     assert warned and int(warned[0].split(" at step ")[1].split()[0]) <= 10, r.stderr[-2000:]
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["within_target"] is False
+
+
+@pytest.mark.parametrize("force_number", [0.25, 0.05])
+def test_where_the_force_limit_binds_the_forces_break_weak_compressibility(tmp_path, force_number):
+    """The force limit binds only where |a| > (C_cfl / C_f)^2 (s + |u|)^2 / h, and
+    then a particle gains C_f sqrt(h |a|) > s / 4 per step: a drop whose interface
+    term is 500x the paper's scale (flow.epsilon = 500) fails within a few steps
+    at the default force number and at a fifth of it, at the same physical time,
+    with the cause named: no time step makes such forces weakly compressible."""
+    text = ("scene: drop\ndim: 2\nresolution: {L_over_h: 16}\nflow: {epsilon: 500}\n"
+            "time: {end: 0.3, output_every: 0.3}\n")
+    r, s = _run_alone(tmp_path, text, [f"time.force_number={force_number}"])
+    assert "(binding limit: force)" in r.stderr and "the force limit binds at step 0" in r.stderr
+    assert r.returncode == 1 and s["status"].startswith("failed")
+    msg = r.stderr.split("parsph: run failed:")[1]
+    assert "the force limit bound" in msg and "flow.epsilon" in msg
+    assert s["steps"] <= 20 and s["t_end_plus"] < 1e-3
