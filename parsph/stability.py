@@ -18,7 +18,8 @@ once), so the map is the neighbourhood of the paper's parameters::
 sound speed the case derives from its density-error target (the target
 itself, and so the verdict, stays). Each case runs as its own process (log in
 ``dir/logs/``); a second call keeps the cases that finished (completed or
-failed) and runs the rest. An axis value that gives the base case again (the
+failed) and runs the rest, continuing an interrupted one from its latest
+checkpoint (``--restart auto``). An axis value that gives the base case again (the
 paper's own value) is the base point and runs once. Verdicts, per case:
 
 * **failed**: the run stopped itself (``summary.json`` status "failed: ...",
@@ -137,7 +138,8 @@ def run_map(smap):
         if _finished(case["run_dir"]):
             log.info("%s: finished earlier, kept", label)
             continue
-        cmd = [sys.executable, "-m", "parsph", smap["base"], "--overwrite"]
+        # an interrupted case continues from its checkpoint (a long cell spans jobs)
+        cmd = [sys.executable, "-m", "parsph", smap["base"], "--restart", "auto"]
         for s in case["set"]:
             cmd += ["--set", s]
         if smap["ranks"] > 1:
