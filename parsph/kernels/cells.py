@@ -144,57 +144,51 @@ def _stride(shape, d):
 
 
 @njit(cache=True)
-def _sort_pairs(keys, vals, lo, hi, kt, vt):
-    """Sort keys[lo:hi] (unique global ids) carrying vals[lo:hi] along.
+def _sort_keys(keys, n, tmp):
+    """Sort keys[0:n] (unique int64) in place.
 
-    Insertion sort for short runs, then a bottom-up merge (O(m log m)) with
-    the scratch arrays kt, vt: 2D lists (~60) are nearly all insertion, 3D
-    lists (~170) would cost ~m^2/4 moves by insertion alone. No allocation.
+    Insertion sort for runs of 16, then a bottom-up merge (O(n log n)) through
+    the scratch array ``tmp``: 2D lists (~60) are nearly all insertion, 3D lists
+    (~170) would cost ~n^2/4 moves by insertion alone. No allocation.
     """
     run = 16
-    for r0 in range(lo, hi, run):
-        r1 = min(r0 + run, hi)
+    for r0 in range(0, n, run):
+        r1 = min(r0 + run, n)
         for i in range(r0 + 1, r1):
             kv = keys[i]
-            bv = vals[i]
             j = i - 1
             while j >= r0 and keys[j] > kv:
                 keys[j + 1] = keys[j]
-                vals[j + 1] = vals[j]
                 j -= 1
             keys[j + 1] = kv
-            vals[j + 1] = bv
     width = run
-    m = hi - lo
-    while width < m:
-        for r0 in range(lo, hi, 2 * width):
-            mid = min(r0 + width, hi)
-            r1 = min(r0 + 2 * width, hi)
-            i, j, o = r0, mid, 0
+    src, dst = keys, tmp
+    while width < n:
+        for r0 in range(0, n, 2 * width):
+            mid = min(r0 + width, n)
+            r1 = min(r0 + 2 * width, n)
+            i, j, o = r0, mid, r0
             while i < mid and j < r1:
-                if keys[i] <= keys[j]:
-                    kt[o] = keys[i]
-                    vt[o] = vals[i]
+                if src[i] <= src[j]:
+                    dst[o] = src[i]
                     i += 1
                 else:
-                    kt[o] = keys[j]
-                    vt[o] = vals[j]
+                    dst[o] = src[j]
                     j += 1
                 o += 1
             while i < mid:
-                kt[o] = keys[i]
-                vt[o] = vals[i]
+                dst[o] = src[i]
                 i += 1
                 o += 1
             while j < r1:
-                kt[o] = keys[j]
-                vt[o] = vals[j]
+                dst[o] = src[j]
                 j += 1
                 o += 1
-            for q in range(o):
-                keys[r0 + q] = kt[q]
-                vals[r0 + q] = vt[q]
+        src, dst = dst, src
         width *= 2
+    if src is not keys:
+        for i in range(n):
+            keys[i] = src[i]
 
 
 @njit(inline="always", cache=True)
@@ -236,7 +230,6 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
         m = cap if fill else 0
         kbuf = np.empty(m, np.int64)
         kt = np.empty(m, np.int64)
-        vt = np.empty(m, np.int32)
         for s in range(start[c], start[c + 1]):
             a = order[s]
             if a >= n_owned:
@@ -256,15 +249,16 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
                 for t in range(start[cc], start[cc + 1]):
                     if _r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max:
                         if fill:
-                            nbr[pos + cnt] = order[t]
-                            kbuf[cnt] = ks[t]
+                            # key and index in one int64: one array to sort
+                            kbuf[cnt] = (ks[t] << 32) | order[t]
                         cnt += 1
             if fill:
                 # a fixed order (by global id) makes every sum independent of the
                 # cell layout, the thread count and the rank count: serial and
                 # parallel runs then agree bit for bit.
-                seg = nbr[pos:pos + cnt]
-                _sort_pairs(kbuf, seg, 0, cnt, kt, vt)
+                _sort_keys(kbuf, cnt, kt)
+                for i in range(cnt):
+                    nbr[pos + i] = kbuf[i] & 0xFFFFFFFF
             else:
                 counts[a] = cnt
 
@@ -298,6 +292,9 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     r2max = support * support
     offsets = np.zeros(n_owned + 1, np.int64)
     key = np.arange(len(x), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
+    if len(key) and (key.min() < 0 or key.max() >= 2 ** 31):
+        # a key and a local index share one int64 in the sort of each list
+        raise ValueError("particle ids must lie in [0, 2^31)")
     dummy = np.empty(0, np.int32)
     xs = np.ascontiguousarray(x[order])
     ks = key[order]

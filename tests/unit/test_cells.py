@@ -56,3 +56,24 @@ def test_lists_do_not_depend_on_the_thread_count():
         lists.append(build_neighbour_list(*args, ids=ids))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert all(np.array_equal(a, b) for a, b in zip(*lists))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cell_culling_keeps_pairs_of_particles_clamped_into_the_grid(dim):
+    """Particles a little outside the search box along its non-periodic axis
+    are binned into the edge cells; the skipped-cell test must stay conservative
+    for them (and for pairs at nearly the support distance)."""
+    rng = np.random.default_rng(11 + dim)
+    n = 1200 if dim == 2 else 2500
+    length = np.array([0.6] + [1.0] * (dim - 1))
+    periodic = (False,) + (True,) * (dim - 1)
+    support = 0.11
+    x = rng.random((n, dim)) * length
+    x[:60, 0] = -0.03 * rng.random(60)                 # below the box
+    x[60:120, 0] = length[0] + 0.03 * rng.random(60)   # above it
+    # pairs at the support distance to within rounding
+    x[120:140] = x[140:160] + np.eye(dim)[0] * support * (1 - 1e-12)
+    off, nbr = build_neighbour_list(x, n, np.zeros(dim), length, periodic, support)
+    ref = brute_force_neighbours(x, n, length, periodic, support)
+    for a in range(n):
+        assert np.array_equal(nbr[off[a]:off[a + 1]], ref[a]), a
