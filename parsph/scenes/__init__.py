@@ -19,9 +19,9 @@ A scene module brings everything the rest of the code asks of it:
 * ``STATS_COLUMNS`` and ``stats(case, x, phase, reduce_max)``: its extra
   stats.csv columns, from this rank's owned particles and a global maximum;
 * ``POST`` (and optionally ``POST_PARALLEL``, a non-root rank's share of a
-  parallel post; ``ANALYTIC`` for a validation scene): its post hooks as
-  'module:function' strings, resolved by :mod:`parsph.post.report`, so the
-  solver never imports post.
+  parallel post; ``ANALYTIC`` for a validation scene) and ``STUDY`` (what a
+  study report measures; :mod:`parsph.post.study_report`): its post hooks as
+  'module:name' strings, resolved by post, so the solver never imports post.
 
 Adding a scene is one module here plus its entry in ``SCENE_MODULES``.
 """

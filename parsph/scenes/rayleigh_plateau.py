@@ -53,6 +53,7 @@ FLOW_KEYS = {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l
 # post hooks ('module:function', imported by post only)
 POST = "parsph.post.column:analyse"
 POST_PARALLEL = "parsph.post.column:grids_share"
+STUDY = "parsph.post.column_study:STUDY"
 STATS_COLUMNS = ("neck_over_r0", "rmax_over_r0")
 
 

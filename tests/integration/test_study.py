@@ -77,3 +77,30 @@ def test_taylor_green_study_end_to_end_and_resumable(tmp_path):
         s = json.load(open(study_dir / f"L_over_h_{L}" / "summary.json"))
         assert s["status"] == "completed" and abs(s["t_end_plus"] - 0.09) < 1e-9
         assert "restarted_from" in s and "analytic" in s        # and post ran again
+
+
+def test_rayleigh_plateau_study_report_through_the_scene_hook(tmp_path):
+    """The scene's STUDY hook (post/column_study.py): break-up times 1.0, 1.2, 1.3
+    at L/h 32, 64, 128 extrapolate (order 1) to 1.4; table, JSON and figures."""
+    from parsph.post.study_report import write_report
+
+    cases = []
+    for k, (n, tb) in enumerate([(32, 1.0), (64, 1.2), (128, 1.3)]):
+        run_dir = tmp_path / f"L_over_h_{n}"
+        run_dir.mkdir()
+        t = [0.0, 0.5, 1.0]
+        (run_dir / "summary.json").write_text(json.dumps({
+            "n_particles": (2 * n) ** 2, "n_ranks": 2, "steps": 1000 * (k + 1), "wall_seconds": 10.0 * 4 ** k,
+            "particle_steps_per_second": 1e6, "breakup_time_plus": tb, "breakup_time_resolution_plus": 0.05,
+            "droplets": [{"radius_over_r0": 2.4}],
+            "disturbance_growth": {"t_plus": t, "value": [0.0, 0.1 * (k + 1), 0.5]}}))
+        cases.append({"name": run_dir.name, "value": n, "run_dir": str(run_dir), "n_particles": (2 * n) ** 2,
+                      "dim": 2, "scene": "rayleigh_plateau"})
+    rep = write_report({"key": "resolution.L_over_h", "dir": str(tmp_path), "reference": "richardson",
+                        "cases": cases})
+    assert rep["breakup_reference_plus"] == pytest.approx(1.4) and rep["observed_order"] == pytest.approx(1.0)
+    assert [r["breakup_error"] for r in rep["rows"]] == pytest.approx([0.4 / 1.4, 0.2 / 1.4, 0.1 / 1.4])
+    table = (tmp_path / "study.md").read_text()
+    assert "| 128 | 65536 |" in table and "1.300 ± 0.05" in table and "Paper: t+ = " in table
+    for fig in ("error_vs_runtime.png", "breakup_vs_resolution.png", "growth_all.png"):
+        assert (tmp_path / fig).stat().st_size > 0

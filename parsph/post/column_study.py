@@ -1,0 +1,134 @@
+"""The Rayleigh-Plateau scene's part of a study report (its ``STUDY`` hook).
+
+The measured quantities are the break-up time and the disturbance-growth
+curve (eq. 3.6). Their errors are taken against a reference that the report
+names:
+
+* break-up time: a Richardson extrapolation from the three finest runs
+  (:func:`parsph.post.study_report.richardson`) when the three are monotone and
+  the observed order is positive; with two runs, order 1 is assumed; in any
+  other case (or with ``reference: finest``) the finest run;
+* growth curve: the RMS difference from the finest run's curve over the
+  times before the earliest break-up, relative to the finest curve's range.
+
+Figures: ``breakup_vs_resolution.png`` (paper Fig. 7) and ``growth_all.png``
+(Fig. 8).
+"""
+import os
+
+import numpy as np
+
+from . import paper
+from .study_report import fmt, richardson
+
+
+def _growth_error(curves, t_stop):
+    """RMS difference of each growth curve from the last (finest), t+ <= t_stop."""
+    t_ref, g_ref = (np.asarray(a) for a in curves[-1])
+    sel = t_ref <= t_stop
+    if sel.sum() < 2:
+        return [None] * len(curves)
+    span = np.ptp(g_ref[sel]) or 1.0
+    out = []
+    for t, g in curves:
+        gi = np.interp(t_ref[sel], np.asarray(t), np.asarray(g))
+        out.append(float(np.sqrt(np.mean((gi - g_ref[sel]) ** 2)) / span))
+    return out
+
+
+class ColumnStudy:
+    """Break-up time and growth curve of each run of a study, and their errors."""
+
+    def measure(self, study, rows, report, h_ratio):
+        tb = [r["summary"].get("breakup_time_plus") for r in rows]
+        for r, t in zip(rows, tb):
+            s = r["summary"]
+            r["breakup_time_plus"] = t
+            r["breakup_time_resolution_plus"] = s.get("breakup_time_resolution_plus")
+            if report["dim"] == 3:
+                r["breakup_time_plus_axis"] = s.get("breakup_time_plus_axis")
+            r["droplets_radius_over_r0"] = [d["radius_over_r0"] for d in s.get("droplets", [])]
+            r["breakup_time_plus_axis_anywhere"] = s.get("breakup_time_plus_axis_anywhere")
+            neck = s.get("min_neck_over_r0") or {}
+            # the particles' own pinch: the first logged step with no liquid across the neck
+            r["particle_pinch_time_plus"] = neck.get("t_plus") if neck.get("value") == 0.0 else None
+        known = [t for t in tb if t is not None]
+        ref, order, method = (None, None, "reference: finest run")
+        if study["reference"] == "richardson" and len(known) == len(tb):
+            ref, order, method = richardson(known, h_ratio)
+        if ref is None:
+            ref = tb[-1]
+            method = (method + "; " if study["reference"] == "richardson" else "") + \
+                "break-up reference: the finest run"
+        report.update({"breakup_reference_plus": ref, "breakup_reference_method": method,
+                       "observed_order": order, "refinement_ratio_h": h_ratio})
+        for r, t in zip(rows, tb):
+            r["breakup_error"] = abs(t - ref) / ref if (t is not None and ref) else None
+        curves = [(r["summary"]["disturbance_growth"]["t_plus"],
+                   r["summary"]["disturbance_growth"]["value"]) for r in rows]
+        t_stop = min(known) if known else min(c[0][-1] for c in curves)
+        for r, e in zip(rows, _growth_error(curves, t_stop)):
+            r["growth_error"] = e
+        report["growth_reference"] = f"finest run, t+ <= {t_stop:.3g} (before the earliest break-up)"
+        report["curves"] = curves
+
+    def table(self, rep, key):
+        head = [key, "particles", "steps", "wall [s]", "particle-steps/s", "break-up t+",
+                "error", "growth error", "axis anywhere t+", "particle pinch t+", "droplets r/r0"]
+        rows = []
+        for r in rep["rows"]:
+            rows.append([
+                str(r["value"]), str(r["n_particles"]), str(r["steps"]),
+                f"{r['wall_seconds']:.0f}", f"{r['particle_steps_per_second']:.3g}",
+                fmt(r["breakup_time_plus"], ".3f") + (
+                    f" ± {r['breakup_time_resolution_plus']:.2f}"
+                    if r.get("breakup_time_resolution_plus") else ""),
+                fmt(r["breakup_error"], ".1%"), fmt(r["growth_error"], ".1%"),
+                fmt(r.get("breakup_time_plus_axis_anywhere"), ".3f"),
+                fmt(r.get("particle_pinch_time_plus"), ".3f"),
+                ", ".join(f"{x:.2f}" for x in r["droplets_radius_over_r0"]) or "-"])
+        foot = ["Break-up t+: the colour on the axis at the neck reaching 0.5 (post/breakup.py); "
+                "'axis anywhere': the literal criterion; 'particle pinch': no liquid particle "
+                "across the neck (stats.csv).",
+                f"Break-up reference t+ = {fmt(rep['breakup_reference_plus'], '.3f')}: "
+                f"{rep['breakup_reference_method']}.",
+                f"Growth error: RMS against the {rep['growth_reference']}."]
+        paper_ref = paper.BREAKUP_2D if rep["dim"] == 2 else paper.BREAKUP_3D
+        foot.append("Paper: " + ", ".join(f"t+ = {v} at L/h = {k}" for k, v in paper_ref.items())
+                    + ("" if rep["dim"] == 2 else f"; DS2005: {paper.BREAKUP_3D_DS2005}") + ".")
+        return head, rows, foot
+
+    def series(self, rep):
+        return [("breakup_error", "break-up time"), ("growth_error", "growth curve")]
+
+    def figures(self, study, rep, plt, key):
+        rows = rep["rows"]
+        fig, ax = plt.subplots(figsize=(5, 3.8))
+        xs = [r["value"] for r in rows]
+        ax.errorbar(xs, [r["breakup_time_plus"] if r["breakup_time_plus"] is not None else np.nan
+                         for r in rows],
+                    yerr=[r.get("breakup_time_resolution_plus") or 0 for r in rows], fmt="o-",
+                    capsize=3, label="parsph")
+        ref = paper.BREAKUP_2D if rep["dim"] == 2 else paper.BREAKUP_3D
+        ax.plot(list(ref), list(ref.values()), "s", color="k", label="paper")
+        if rep["dim"] == 3:
+            ax.axhline(paper.BREAKUP_3D_DS2005, color="gray", ls="--", label="DS2005")
+        if rep.get("breakup_reference_plus"):
+            ax.axhline(rep["breakup_reference_plus"], color="r", lw=0.8, ls=":", label="reference")
+        ax.set_xscale("log", base=2)
+        ax.set(xlabel=key, ylabel="break-up t+", title="break-up time against resolution (Fig. 7)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(study["dir"], "breakup_vs_resolution.png"), dpi=110)
+        plt.close(fig)
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        for r, (t, g) in zip(rows, rep["curves"]):
+            ax.plot(t, g, label=f"{key} = {r['value']}")
+        ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)", title="disturbance growth (Fig. 8)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(study["dir"], "growth_all.png"), dpi=110)
+        plt.close(fig)
+
+
+STUDY = ColumnStudy()
