@@ -160,6 +160,15 @@ def assess(run_dir, target):
     if not os.path.exists(path):
         if not os.path.exists(os.path.join(run_dir, "stats.csv")):
             return {"verdict": "not run", "why": "not run yet (--report-only)"}
+        from .io.checkpoint import list_checkpoints
+        ckpts = list_checkpoints(run_dir)
+        if ckpts:
+            # running, or stopped from outside: the next call continues it
+            import h5py
+            with h5py.File(ckpts[-1], "r") as fh:
+                t_plus = float(fh.attrs.get("t_plus", float("nan")))
+            return {"verdict": "not run",
+                    "why": f"unfinished: continues from its checkpoint at t+ {t_plus:.3f} at the next call"}
         return {"verdict": "failed", "why": "crashed before writing summary.json"}
     with open(path) as fh:
         summary = json.load(fh)

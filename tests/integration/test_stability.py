@@ -48,3 +48,21 @@ def test_map_runs_each_verdict_and_resumes(tmp_path):
 def test_bad_map_files_name_the_key(tmp_path, change, needle):
     with pytest.raises(StabilityError, match=needle):
         load_map(_map(tmp_path, **change))
+
+
+def test_an_unfinished_case_is_not_counted_as_a_crash(tmp_path):
+    """A case stopped from outside (or still running) has stats.csv and a
+    checkpoint but no summary.json: 'not run', to be continued; without a
+    checkpoint it is a crash."""
+    import h5py
+
+    from parsph.stability import assess
+
+    run_dir = tmp_path / "case"
+    (run_dir / "checkpoints").mkdir(parents=True)
+    (run_dir / "stats.csv").write_text("step,t\n0,0\n")
+    assert assess(str(run_dir), 0.01)["verdict"] == "failed"
+    with h5py.File(run_dir / "checkpoints" / "ckpt_000000010.h5", "w") as fh:
+        fh.attrs["t_plus"] = 0.25
+    a = assess(str(run_dir), 0.01)
+    assert a["verdict"] == "not run" and "unfinished" in a["why"] and "0.250" in a["why"]
