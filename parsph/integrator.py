@@ -32,7 +32,7 @@ dt is the global minimum over ranks (the caller reduces it).
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 LIMITS = ("acoustic", "viscous", "capillary", "force")
 
@@ -75,7 +75,7 @@ class TimeStep:
         return np.concatenate([self._limits(vmax, h[2]), -np.asarray(h[3:] + h[:2])])
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def step_health(x, v, acc, rho, phase, rho0, box):
     """One pass over the owned particles for the time step and the per-step checks.
 
@@ -83,7 +83,8 @@ def step_health(x, v, acc, rho, phase, rho0, box):
     of phase 0 and of phase 1, number of particles with a non-finite value,
     number of particles further than one box length ``box`` outside [0, box)
     in any direction: periodic wrapping would fold them back silently).
-    Particles with non-finite values are left out of the maxima.
+    Particles with non-finite values are left out of the maxima. Threaded:
+    maxima and counts do not depend on the order of the reduction.
     """
     v0 = 0.0
     v1 = 0.0
@@ -92,33 +93,27 @@ def step_health(x, v, acc, rho, phase, rho0, box):
     e1 = 0.0
     bad = 0
     out = 0
-    for a in range(v.shape[0]):
+    for a in prange(v.shape[0]):
         sv = 0.0
         sa = 0.0
-        outside = False
+        outside = 0
         for d in range(v.shape[1]):
             sv += v[a, d] * v[a, d]
             sa += acc[a, d] * acc[a, d]
             if x[a, d] < -box or x[a, d] >= 2.0 * box:
-                outside = True
+                outside = 1
         e = abs(rho[a] / rho0[phase[a]] - 1.0)
         if not (math.isfinite(sv) and math.isfinite(sa) and math.isfinite(e)):
             bad += 1
             continue
-        if outside:
-            out += 1
-        if sa > am:
-            am = sa
+        out += outside
+        am = max(am, sa)
         if phase[a] == 1:
-            if e > e1:
-                e1 = e
-            if sv > v1:
-                v1 = sv
+            e1 = max(e1, e)
+            v1 = max(v1, sv)
         else:
-            if e > e0:
-                e0 = e
-            if sv > v0:
-                v0 = sv
+            e0 = max(e0, e)
+            v0 = max(v0, sv)
     return math.sqrt(v0), math.sqrt(v1), math.sqrt(am), e0, e1, float(bad), float(out)
 
 
@@ -170,9 +165,17 @@ def two_largest_displacements(x, x0):
     return math.sqrt(m1), math.sqrt(m2)
 
 
+@njit(parallel=True, cache=True)
 def kick(v, acc, half_dt):
-    v += half_dt * acc
+    """v += half_dt acc, threaded (the same roundings as numpy's two operations)."""
+    for a in prange(v.shape[0]):
+        for d in range(v.shape[1]):
+            v[a, d] += half_dt * acc[a, d]
 
 
+@njit(parallel=True, cache=True)
 def drift(x, v, dt):
-    x += dt * v
+    """x += dt v (eq. 2.8), threaded."""
+    for a in prange(x.shape[0]):
+        for d in range(x.shape[1]):
+            x[a, d] += dt * v[a, d]

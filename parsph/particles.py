@@ -5,6 +5,7 @@ and read neighbours from the whole array. Stage fields are allocated once
 per (re)size and reused step after step.
 """
 import numpy as np
+from numba import njit, prange
 
 # The one table of the fields that travel with a particle and their dtypes:
 # migration packs them, checkpoints write them, a restart reads them.
@@ -50,6 +51,20 @@ def unpack_rows(buf, names, dim):
         out[name] = (col.copy() if name in VECTOR else col[:, 0].astype(DTYPES[name]))
         c += w
     return out
+
+
+@njit(parallel=True, cache=True)
+def gather_rows(src, index, out, col, shift, shifted):
+    """out[i, col:col + w] = src[index[i]] as float64 (threaded), with ``shift``
+    added to the first column when ``shifted``: the halo's send buffers (x
+    shifted across the periodic wrap), without numpy's temporaries."""
+    w = src.shape[1]
+    for i in prange(index.shape[0]):
+        b = index[i]
+        for k in range(w):
+            out[i, col + k] = np.float64(src[b, k])
+        if shifted:
+            out[i, col] += shift
 
 
 class Particles:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 
-from ..particles import GHOST, unpack_rows
+from ..particles import GHOST, gather_rows, unpack_rows
 
 TAG_LEFTWARDS, TAG_RIGHTWARDS = 0, 1
 
@@ -38,14 +38,15 @@ def select(parts, x_lo, x_hi, width, L, rank, size):
 
 
 def _columns(parts, names, index, shift):
-    cols = []
-    for name in names:
-        arr = getattr(parts, name)[index]
-        if name == "x":
-            arr = arr.copy()
-            arr[:, 0] += shift
-        cols.append(arr.reshape(len(index), -1).astype(np.float64, copy=False))
-    return np.ascontiguousarray(np.concatenate(cols, axis=1)) if cols else np.empty((len(index), 0))
+    """The rows ``index`` of the named fields as one float64 buffer (x shifted)."""
+    srcs = [getattr(parts, name) for name in names]
+    srcs = [a.reshape(len(a), -1) for a in srcs]
+    out = np.empty((len(index), sum(a.shape[1] for a in srcs)))
+    c = 0
+    for name, src in zip(names, srcs):
+        gather_rows(src, index, out, c, shift, name == "x")
+        c += src.shape[1]
+    return out
 
 
 def _width(parts, name):
