@@ -25,6 +25,7 @@ import logging
 import numpy as np
 
 from .kernels import pairloops
+from .kernels.reductions import csf_force_rows, subtract_uniform
 from .kernels.wendland import normalisation
 from .physics.surface_tension import normal_threshold
 from .physics.viscosity import harmonic_viscosity
@@ -183,13 +184,10 @@ class Pipeline:
             self.m_total = float((reduce_sum(m_all) if reduce_sum is not None
                                   else m_all.sum(axis=0))[0])
         rows = np.flatnonzero(parts.mask[:n])
-        m = self.mass[parts.phase[rows]]
         cols = np.empty((len(rows), self.dim + 1))
-        f = cols[:, :self.dim]
-        np.multiply(m[:, None], parts.acc_st[rows], out=f)
-        cols[:, self.dim] = np.sqrt((f * f).sum(axis=1))
+        csf_force_rows(rows, parts.phase, self.mass, parts.acc_st, cols)
         tot = reduce_sum(cols) if reduce_sum is not None else cols.sum(axis=0)
         f_net, f_abs = tot[:self.dim], tot[self.dim]
         self.csf_net_force = float(np.sqrt((f_net ** 2).sum()) / f_abs) if f_abs > 0 else 0.0
         if self.zero_net_force:
-            parts.acc[:n] -= f_net / self.m_total
+            subtract_uniform(parts.acc, n, f_net / self.m_total)

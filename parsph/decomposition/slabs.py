@@ -23,6 +23,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..kernels.cells import cell_order
+from ..kernels.reductions import column_abs_max, quantised_column_sums
 from . import balance, halo, migration
 
 log = logging.getLogger("parsph.decomposition")
@@ -168,12 +169,10 @@ class Slabs:
         for up to 2^26 particles per rank).
         """
         values = np.atleast_2d(np.ascontiguousarray(values, np.float64))
-        k = values.shape[1]
-        local_max = np.abs(values).max(axis=0) if len(values) else np.zeros(k)
-        gmax = self.max(local_max)
+        gmax = self.max(column_abs_max(values))
         expo = np.where(gmax > 0, np.ceil(np.log2(np.where(gmax > 0, gmax, 1.0))), 0.0)
         scale = np.ldexp(1.0, (expo - bits).astype(int))
-        q = np.rint(values / scale).astype(np.int64).sum(axis=0)
+        q = quantised_column_sums(values, scale)
         if self.size > 1:
             out = np.empty_like(q)
             self.comm.Allreduce(q, out, op=MPI.SUM)
