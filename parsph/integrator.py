@@ -13,7 +13,7 @@ viscous force is evaluated with v^{n+1/2}, the usual choice for SPH leapfrog.
 
 Time-step limits (the smallest binds; each is logged by name):
 
-* acoustic  dt <= C_cfl h / max_k (s_k + |u|_max)          (C_cfl = 0.25)
+* acoustic  dt <= C_cfl h / max_k (s_k + |u|_max)          (C_cfl = 0.5; 0.25 in Morris 1997)
 * viscous   dt <= C_visc h^2 / nu_max                       (C_visc = 0.125, Morris 1997)
             nu_max: the largest kinematic viscosity a particle sees. Eq. 2.10
             uses the harmonic mean mu_ab = 2 mu_a mu_b / (mu_a + mu_b) between

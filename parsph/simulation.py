@@ -73,7 +73,7 @@ class Simulation:
         self.max_density_error = np.zeros(2)
         self.target_warned = [False, False]
         self.max_speed = 0.0
-        self.force_bound = False       # the force limit has bound a step (check_step)
+        self.force_bound = False       # the force limit bound with |a| h > s^2 (check_step)
         self.dt0 = None                # the first time step of this process (the collapse check)
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
@@ -161,11 +161,13 @@ class Simulation:
         d = self.case.derived
         when = f"at step {self.step} (t+ {self.t_plus:.4f})"
         self.checked_limit = limit
-        if limit == "force" and not self.force_bound:
+        ts = self.steps
+        a_max = ts.h * (ts.force_number / self.limits[3]) ** 2 if limit == "force" else 0.0
+        if a_max * ts.h > ts.s_max ** 2 and not self.force_bound:
+            # only forces past (sound speed)^2 / h are past weak compressibility; below
+            # that the force limit binds where force_number < cfl and is an ordinary limit
             self.force_bound = True
             warn = log.warning if self.slabs.is_root() else log.debug
-            ts = self.steps
-            a_max = ts.h * (ts.force_number / self.limits[3]) ** 2
             warn("the force limit binds %s: the largest acceleration is %.3g (sound speed)^2 / h, so "
                  "a particle gains about %.2g of its sound speed per step; forces this strong break "
                  "weak compressibility whatever the time step (check flow.epsilon, flow.sigma, the "
@@ -214,7 +216,7 @@ class Simulation:
 
     def _cause_of_speed(self):
         if self.force_bound:
-            return ("forces too strong for weak compressibility: the force limit bound, i.e. "
+            return ("forces too strong for weak compressibility: the force limit bound with "
                     "|a| h > (sound speed)^2 (a smaller time.force_number does not help; lower "
                     "flow.epsilon or flow.sigma, or raise flow.sound_speed_l)")
         return f"a blow-up or spurious currents (lower {self._knob()}, raise flow.sound_speed_l)"

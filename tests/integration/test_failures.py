@@ -210,7 +210,7 @@ def test_slurm_ntasks_must_match_the_communicator(tmp_path):
 
 
 def test_a_time_step_forced_past_the_acoustic_limit_is_detected(tmp_path):
-    """The paper's column (the acoustic limit binds) at 16x the default cfl and
+    """The paper's column (the acoustic limit binds) at 8x the default cfl and
     capillary number: past the acoustic limit the run does not blow up but its
     density errors jump, and the per-step check flags it within a few steps (a
     WARNING, within_target false): degraded, not silent."""
