@@ -43,7 +43,7 @@ NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # force, time step, update), efficiency that of the threaded loops at 2 threads
 # (benchmarks/threads.py on developed-flow checkpoints, docs/performance.md); held
 # at its 2-thread value for more threads, which this machine cannot measure
-THREADS = {2: {"serial": 0.067, "efficiency": 0.96}, 3: {"serial": 0.040, "efficiency": 0.99}}
+THREADS = {2: {"serial": 0.058, "efficiency": 0.96}, 3: {"serial": 0.034, "efficiency": 0.96}}
 # doubles per ghost per step in the refreshes (x, v: 2D; volume, inv_theta2,
 # p_over_theta2, colour: 4; n^: D; the mask, sent as a double: 1); 4 refreshes
 # x 2 directions; the density-weighted CSF form adds acc_st (D) in a fifth
