@@ -19,29 +19,13 @@ import json
 import time
 
 import numba
-import yaml
 from mpi4py import MPI
-from throughput import CASES
+from throughput import CASES, load
 
 import parsph.kernels.cells as cells
 import parsph.simulation as simulation
-from parsph.case import build_case
-from parsph.decomposition.slabs import Slabs
-from parsph.io import checkpoint
 
 STAGES = ("_density", "_colour", "_normals", "_accel", "_transfer", "_remove_net_csf_force")
-
-
-def load(comm, case_name=None, ckpt=None, epsilon=0.5):
-    """A simulation of a benchmark case on the lattice, or continued from a checkpoint."""
-    if ckpt:
-        init, state = checkpoint.read_share(ckpt, comm)
-        case = build_case(yaml.safe_load(state["case"]))
-        return simulation.Simulation(case, Slabs(comm, case), init=init, state=state)
-    spec = CASES[case_name]
-    case = build_case({"scene": "rayleigh_plateau", "dim": spec["dim"],
-                       "resolution": spec["resolution"], "flow": {"epsilon": epsilon}})
-    return simulation.Simulation(case, Slabs(comm, case))
 
 
 class Timers:

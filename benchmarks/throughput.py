@@ -45,16 +45,20 @@ CASES = {
 }
 
 
-def bench_case(name, spec, comm, repeats, ckpt=None):
-    if ckpt is None:
-        raw = {"scene": "rayleigh_plateau", "dim": spec["dim"], "resolution": spec["resolution"],
-               "flow": {"epsilon": 0.5}}
-        case = build_case(raw)
-        sim = Simulation(case, Slabs(comm, case))
-    else:
+def load(comm, case_name=None, ckpt=None, epsilon=0.5):
+    """A simulation of a benchmark case on the lattice, or continued from a checkpoint."""
+    if ckpt:
         init, state = checkpoint.read_share(ckpt, comm)
         case = build_case(yaml.safe_load(state["case"]))
-        sim = Simulation(case, Slabs(comm, case), init=init, state=state)
+        return Simulation(case, Slabs(comm, case), init=init, state=state)
+    spec = CASES[case_name]
+    case = build_case({"scene": "rayleigh_plateau", "dim": spec["dim"],
+                       "resolution": spec["resolution"], "flow": {"epsilon": epsilon}})
+    return Simulation(case, Slabs(comm, case))
+
+
+def bench_case(name, spec, comm, repeats, ckpt=None):
+    sim = load(comm, name, ckpt)
     builds0 = sim.n_builds
     sim.forces()
     for _ in range(3):
