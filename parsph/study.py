@@ -10,7 +10,7 @@ run each case::
     threads: 2                           # Numba threads per rank
     launcher: "mpirun --oversubscribe -n {ranks}"   # optional
     dir: runs/study_rp2d                 # cases in dir/<key>_<value>/, report in dir/
-    reference: richardson                # richardson | finest (Rayleigh-Plateau)
+    reference: richardson                # richardson | finest | infinite_sound_speed
 
 Each case runs as its own process (``python -m parsph``), its log in
 ``dir/logs/``. On a second call a case whose ``summary.json`` says
@@ -33,7 +33,7 @@ from .case import CaseError, load_case, read_yaml
 log = logging.getLogger("parsph.study")
 
 STUDY_KEYS = {"base", "vary", "set", "ranks", "threads", "launcher", "dir", "reference"}
-REFERENCES = ("richardson", "finest")
+REFERENCES = ("richardson", "finest", "infinite_sound_speed")
 DEFAULT_LAUNCHER = "mpirun --oversubscribe -n {ranks}"
 
 
@@ -70,6 +70,9 @@ def load_study(path):
     ref = raw.get("reference", "richardson")
     if ref not in REFERENCES:
         raise StudyError(f"study key 'reference': value {ref!r}; allowed: {', '.join(REFERENCES)}")
+    if ref == "infinite_sound_speed" and vary["key"] != "flow.sound_speed_l":
+        raise StudyError(f"study key 'reference': value {ref!r} needs vary.key flow.sound_speed_l, "
+                         f"not {vary['key']!r}; allowed for it: richardson, finest")
     launcher = raw.get("launcher", DEFAULT_LAUNCHER)
     if "{ranks}" not in str(launcher):
         raise StudyError(f"study key 'launcher': value {launcher!r} must contain {{ranks}}")

@@ -7,7 +7,11 @@ names:
 * break-up time: a Richardson extrapolation from the three finest runs
   (:func:`parsph.post.study_report.richardson`) when the three are monotone and
   the observed order is positive; with two runs, order 1 is assumed; in any
-  other case (or with ``reference: finest``) the finest run;
+  other case (or with ``reference: finest``) the finest run; for a study of
+  the liquid sound speed (``reference: infinite_sound_speed``) the limit
+  s_l -> infinity of the least-squares fit t_b = t_inf + a / s_l
+  (:func:`infinite_sound_speed`; the density errors that move t_b fall as
+  1 / s_l once the start is past, docs/validation.md);
 * growth curve: the RMS difference from the finest run's curve over the
   times before the earliest break-up, relative to the finest curve's range.
 
@@ -36,6 +40,21 @@ def _growth_error(curves, t_stop):
     return out
 
 
+def infinite_sound_speed(sound_speeds, times):
+    """(t_inf, a, RMS residual) of the least-squares fit t = t_inf + a / s.
+
+    Parameters
+    ----------
+    sound_speeds, times : sequence of float
+        The liquid sound speed of each run and its break-up time (at least 2).
+    """
+    x = 1.0 / np.asarray(sound_speeds, float)
+    y = np.asarray(times, float)
+    a, t_inf = np.polyfit(x, y, 1)
+    resid = float(np.sqrt(np.mean((t_inf + a * x - y) ** 2)))
+    return float(t_inf), float(a), resid
+
+
 class ColumnStudy:
     """Break-up time and growth curve of each run of a study, and their errors."""
 
@@ -56,9 +75,15 @@ class ColumnStudy:
         ref, order, method = (None, None, "reference: finest run")
         if study["reference"] == "richardson" and len(known) == len(tb):
             ref, order, method = richardson(known, h_ratio)
+        if study["reference"] == "infinite_sound_speed" and len(known) >= 2:
+            pts = [(r["value"], t) for r, t in zip(rows, tb) if t is not None]
+            ref, slope, resid = infinite_sound_speed(*zip(*pts))
+            method = (f"s_l -> infinity of the fit t = t_inf + a / s_l over {len(pts)} runs "
+                      f"(a = {slope:.3g} u0, RMS residual {resid:.3f} t+)")
+            report["fit_slope"], report["fit_residual_plus"] = slope, resid
         if ref is None:
             ref = tb[-1]
-            method = (method + "; " if study["reference"] == "richardson" else "") + \
+            method = (method + "; " if study["reference"] != "finest" else "") + \
                 "break-up reference: the finest run"
         report.update({"breakup_reference_plus": ref, "breakup_reference_method": method,
                        "observed_order": order, "refinement_ratio_h": h_ratio})
@@ -109,14 +134,22 @@ class ColumnStudy:
                          for r in rows],
                     yerr=[r.get("breakup_time_resolution_plus") or 0 for r in rows], fmt="o-",
                     capsize=3, label="parsph")
-        ref = paper.BREAKUP_2D if rep["dim"] == 2 else paper.BREAKUP_3D
-        ax.plot(list(ref), list(ref.values()), "s", color="k", label="paper")
+        resolution = rep["key"] == "resolution.L_over_h"
+        if resolution:
+            ref = paper.BREAKUP_2D if rep["dim"] == 2 else paper.BREAKUP_3D
+            ax.plot(list(ref), list(ref.values()), "s", color="k", label="paper")
         if rep["dim"] == 3:
             ax.axhline(paper.BREAKUP_3D_DS2005, color="gray", ls="--", label="DS2005")
+        if rep.get("fit_slope") is not None:
+            s_fit = np.geomspace(min(xs), max(xs), 50)
+            ax.plot(s_fit, rep["breakup_reference_plus"] + rep["fit_slope"] / s_fit, "r-", lw=0.8,
+                    label="fit t_inf + a / s_l")
         if rep.get("breakup_reference_plus"):
             ax.axhline(rep["breakup_reference_plus"], color="r", lw=0.8, ls=":", label="reference")
         ax.set_xscale("log", base=2)
-        ax.set(xlabel=key, ylabel="break-up t+", title="break-up time against resolution (Fig. 7)")
+        ax.set(xlabel=key, ylabel="break-up t+",
+               title="break-up time against resolution (Fig. 7)" if resolution
+               else f"break-up time against {key}")
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(os.path.join(study["dir"], "breakup_vs_resolution.png"), dpi=110)

@@ -26,6 +26,16 @@ def test_richardson_recovers_a_first_order_limit():
     assert ext is None and "not monotone" in method
 
 
+def test_infinite_sound_speed_fit_recovers_its_limit():
+    from parsph.post.column_study import infinite_sound_speed
+    s = [10.0, 20.0, 40.0, 60.0]
+    t_inf, a, resid = infinite_sound_speed(s, [1.1 - 2.0 / x for x in s])
+    assert t_inf == pytest.approx(1.1, rel=1e-12) and a == pytest.approx(-2.0, rel=1e-9)
+    assert resid < 1e-12
+    _, _, resid = infinite_sound_speed(s, [1.0, 1.2, 1.0, 1.2])
+    assert resid > 0.05
+
+
 def _write(tmp_path, **study):
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump(study))
@@ -39,6 +49,9 @@ def test_study_file_errors_name_key_and_value(tmp_path):
                           vary={"key": "resolution.L_over_h", "values": [16, 24]}))
     with pytest.raises(StudyError, match="unknown"):
         load_study(_write(tmp_path, base=base, dir="d", vary={"key": "x", "values": [1, 2]}, rank=2))
+    with pytest.raises(StudyError, match="infinite_sound_speed.*flow.sound_speed_l"):
+        load_study(_write(tmp_path, base=base, dir="d", reference="infinite_sound_speed",
+                          vary={"key": "resolution.L_over_h", "values": [16, 24]}))
     # a bad value of the varied key is caught before anything runs, with the case's message
     with pytest.raises(StudyError, match="L_over_h.*4"):
         load_study(_write(tmp_path, base=base, dir="d",
