@@ -322,8 +322,8 @@ def derive(scene, dim, res, flow, params):
     # a gas of its own stiffness holds its band by its own B: the gas_band term
     # then bounds s_g (the user's choice, checked each step), not s_l
     terms = sound_speed_terms(target, sc["velocity_scale"], sc["capillary_pressure"], rho_l,
-                              flow["gamma_l"], flow["gamma_g"], two_phase and not own_gas,
-                              sc["transient_rate"])
+                              flow["gamma_l"], flow["gamma_g"], two_phase, sc["transient_rate"],
+                              flow.get("epsilon", 0.0), gas_band=not own_gas)
     if flow["sound_speed_l"]:
         s_l, rule = flow["sound_speed_l"], "flow.sound_speed_l"
     else:

@@ -24,6 +24,16 @@ a density fluctuation gives a lower bound on s_l; the largest binds:
   of which is gas, so the gas side of the band carries a pressure step of the
   order of p_cap too, and changes density gamma_l / gamma_g times as much:
   s_l >= sqrt(gamma_l p_cap / (gamma_g rho_l target)) (two-phase scenes);
+* ``interface``: the interface correction (eq. 2.20, ``epsilon`` > 0) pushes
+  the phases apart with a pressure of order epsilon on each side of the
+  interface, which adds to the capillary step: the ``gas_band`` bound with
+  p_cap + K epsilon (or, for a gas of its own stiffness, the ``capillary``
+  bound with it). K = :data:`INTERFACE_STEP` is measured, not derived: the
+  density change it causes at rest is that of a step of 5-6 epsilon (static
+  2D drop, liquid; 2D column at L/h = 64, gas, where the error falls as
+  1 / s^2), and at the paper's Re = 18 and L/h = 32 a fluctuating part
+  that falls only as 1 / s and grows with 1 / mu adds about 2 epsilon more
+  (docs/validation.md, "The interface term and the sound speed");
 * ``transient``: a start that is not divergence-free (the paper's eq. 3.2)
   sends an acoustic wave of relative amplitude |div u| l / s_l through the
   liquid, l the distance the sideways flow has to go (r0 for the column):
@@ -37,9 +47,14 @@ import math
 
 from numba import njit
 
+# the pressure step, in units of epsilon, that eq. 2.20 adds across an
+# interface as far as the density error is concerned (measured; module doc)
+INTERFACE_STEP = 7.0
+
 
 def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l=7.0,
-                      gamma_g=1.4, two_phase=True, transient_rate=0.0):
+                      gamma_g=1.4, two_phase=True, transient_rate=0.0, epsilon=0.0,
+                      gas_band=None):
     """Lower bounds on the liquid sound speed, one per term (see module doc).
 
     Parameters
@@ -56,6 +71,12 @@ def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l
         Whether a gas band carries part of the capillary pressure.
     transient_rate : float
         |div u| l of a non-solenoidal start (0 for a divergence-free one).
+    epsilon : float
+        The interface correction's coefficient (eq. 2.20; 0: off); it acts
+        between the phases only, so only where ``two_phase``.
+    gas_band : bool or None
+        Whether the gas band bounds s_l (False for a gas of its own
+        stiffness); None: as ``two_phase``.
 
     Returns
     -------
@@ -63,11 +84,17 @@ def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l
         name -> lower bound on s_l, for the terms that apply.
     """
     p_cap = max(capillary_pressure, 0.0)
+    band = two_phase if gas_band is None else (gas_band and two_phase)
     terms = {"mach": velocity_scale / math.sqrt(target)}
+    # with one B a pressure step moves the gas gamma_l / gamma_g times as much
+    gas_factor = gamma_l / gamma_g if band else 1.0
     if p_cap > 0:
         terms["capillary"] = math.sqrt(p_cap / (rho_l * target))
-        if two_phase:
-            terms["gas_band"] = math.sqrt(gamma_l * p_cap / (gamma_g * rho_l * target))
+        if band:
+            terms["gas_band"] = math.sqrt(gas_factor * p_cap / (rho_l * target))
+    if two_phase and epsilon > 0:
+        p_step = p_cap + INTERFACE_STEP * epsilon
+        terms["interface"] = math.sqrt(gas_factor * p_step / (rho_l * target))
     if transient_rate > 0:
         terms["transient"] = transient_rate / target
     return terms

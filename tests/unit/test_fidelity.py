@@ -109,6 +109,18 @@ def test_sound_speed_rule_terms_and_override():
     d = build_case({**RP, "dim": 2, "rayleigh_plateau": {"initial_velocity": "paper"}}).derived
     assert d.sound_speed_rule == "transient"
     assert d.sound_speed_l == pytest.approx(K * 0.1 / 0.01)
+    # the interface correction (eq. 2.20) adds its pressure step to the gas band's
+    from parsph.physics.eos import INTERFACE_STEP
+    d = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5}}).derived
+    assert d.sound_speed_terms["interface"] == pytest.approx(
+        math.sqrt(5 * (p_neck + INTERFACE_STEP * 0.5) / 0.01))
+    assert d.sound_speed_rule == "interface" and d.sound_speed_l > t["gas_band"]
+    assert d.sound_speed_terms["gas_band"] == pytest.approx(t["gas_band"])
+    # a gas of its own stiffness: the liquid's share of the step only
+    d = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5, "sound_speed_g": 500}}).derived
+    assert "gas_band" not in d.sound_speed_terms
+    assert d.sound_speed_terms["interface"] == pytest.approx(
+        math.sqrt((p_neck + INTERFACE_STEP * 0.5) / 0.01))
     # a looser target lowers it as 1 / sqrt(target); an override wins
     d5 = build_case({**RP, "dim": 2, "flow": {"density_error_target": 0.04}}).derived
     assert d5.sound_speed_l == pytest.approx(t["gas_band"] / 2)

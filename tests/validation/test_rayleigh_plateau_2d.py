@@ -54,3 +54,24 @@ def test_rp2d_L64_at_the_defaults(tmp_path):
     """L/h = 64, the paper's case, at the defaults, to t+ = 2."""
     case, summary, rows = _run(tmp_path, 64, [])
     _check(case, summary, rows, 2.0)
+
+
+def test_rp2d_coarse_with_the_interface_term(tmp_path):
+    """L/h = 32 with eq. 2.20 on (epsilon = 0.5): the sound speed derived with
+    the interface term (physics/eos.py) keeps both phases within the target
+    while the neck is resolved (its half-width above 2h, to t+ ~ 0.23; without
+    the term, s_l = 23.9 gives 1.74 / 1.62 %, docs/validation.md)."""
+    case, summary, rows = _run(tmp_path, 32, ["flow.epsilon=0.5", "time.end=0.3",
+                                              "time.output_every=0.3"])
+    d, r0 = case.derived, case.params["r0"]
+    assert d.sound_speed_rule == "interface"
+    assert summary["status"] == "completed"
+    neck = [float(r["neck_over_r0"]) * r0 for r in rows]
+    k = next((i for i, n in enumerate(neck) if n < 2 * d.h), len(rows))
+    assert float(rows[k - 1]["t_plus"]) > 0.2
+    err_l = max(float(r["max_density_error_liquid"]) for r in rows[:k])
+    err_g = max(float(r["max_density_error_gas"]) for r in rows[:k])
+    print(f"sound speed {d.sound_speed_l:.3g} ({d.sound_speed_rule}); while the neck > 2h "
+          f"(to t+ {float(rows[k - 1]['t_plus']):.2f}): density error liquid {100 * err_l:.2f} %, "
+          f"gas {100 * err_g:.2f} %")
+    assert err_l <= d.density_error_target and err_g <= d.density_error_target
