@@ -14,6 +14,7 @@ for ``drop``; L / U for ``taylor_green``.
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field, fields
 
 import yaml
@@ -250,6 +251,27 @@ def read_yaml(path, what="case", error=CaseError):
 def load_case(path, overrides=()):
     """Read a YAML case file, apply overrides, validate, derive."""
     return build_case(apply_overrides(read_yaml(path), overrides))
+
+
+def derived_changes(stored, case):
+    """The derived values that a resolved case tree ``stored`` (a run's case.yaml
+    or a checkpoint's) recorded and that ``case`` now derives differently,
+    as 'key: stored -> now' strings. Re-deriving the stored input would hide a
+    change of the rules themselves (e.g. the sound-speed rule), so the stored
+    values are compared."""
+    old = (stored or {}).get("derived") or {}
+    out = []
+    for f in fields(case.derived):
+        if f.name not in old:
+            continue
+        a, b = old[f.name], getattr(case.derived, f.name)
+        if isinstance(b, float) and isinstance(a, (int, float)):
+            same = math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-300)
+        else:
+            same = a == b
+        if not same:
+            out.append(f"{f.name}: {a!r} -> {b!r}")
+    return out
 
 
 def build_case(raw):

@@ -14,7 +14,7 @@ import numpy as np
 import yaml
 
 from . import __version__, driver
-from .case import STABLE_NUMBERS, build_case
+from .case import STABLE_NUMBERS, build_case, derived_changes
 from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
@@ -369,11 +369,18 @@ def _start(case, slabs, run_dir, overwrite, restart):
         raise checkpoint.CheckpointError(err)
     init, state = checkpoint.read_share(path, s)
     checkpoint.check_format(path, state)
-    old = build_case(yaml.safe_load(state["case"]))
+    stored = yaml.safe_load(state["case"])
+    old = build_case(stored)
     if old.derived != case.derived or old.scene != case.scene or old.flow != case.flow:
         raise checkpoint.CheckpointError(
             f"--restart: checkpoint {path!r} was written by a different case "
             "(scene, flow or resolution differ); only time, output and checkpoint keys may change")
+    changed = derived_changes(stored, case)
+    if changed:
+        raise checkpoint.CheckpointError(
+            f"--restart: checkpoint {path!r} was written with other derived values ("
+            + "; ".join(changed) + "): the rules that derive them have changed since; "
+            "start the run afresh (--overwrite) or set the values explicitly")
     return Simulation(case, slabs, init=init, state=state), path
 
 

@@ -28,7 +28,9 @@ import subprocess
 import sys
 import time
 
-from .case import CaseError, load_case, read_yaml
+import yaml
+
+from .case import CaseError, derived_changes, load_case, read_yaml
 
 log = logging.getLogger("parsph.study")
 
@@ -90,7 +92,8 @@ def load_study(path):
             raise StudyError(f"study case {vary['key']} = {v!r}: {exc}") from None
         study["cases"].append({"name": name, "value": v, "run_dir": run_dir, "set": sets,
                                "n_particles": case.derived.n_particles, "scene": case.scene,
-                               "dim": case.dim, "t_end_plus": case.time.end})
+                               "dim": case.dim, "t_end_plus": case.time.end,
+                               "base": raw["base"]})
     return study
 
 
@@ -112,6 +115,21 @@ def _state(run_dir, t_end_plus=None):
     return "fresh"
 
 
+def _check_unchanged(case):
+    """A case run earlier must still derive what it ran with (the rules may have
+    changed since): else StudyError, before anything runs."""
+    path = os.path.join(case["run_dir"], "case.yaml")
+    if not os.path.exists(path):
+        return
+    with open(path) as fh:
+        stored = yaml.safe_load(fh)
+    changed = derived_changes(stored, load_case(case["base"], case["set"]))
+    if changed:
+        raise StudyError(
+            f"study case {case['name']}: {case['run_dir']} was run with other derived values ("
+            + "; ".join(changed) + "); move it away or give the study another 'dir'")
+
+
 def _command(study, case, state):
     cmd = [sys.executable, "-m", "parsph", study["base"]]
     for s in case["set"]:
@@ -129,6 +147,8 @@ def run_study(study):
 
     os.makedirs(os.path.join(study["dir"], "logs"), exist_ok=True)
     env = dict(os.environ, NUMBA_NUM_THREADS=str(study["threads"]))
+    for case in study["cases"]:
+        _check_unchanged(case)
     for i, case in enumerate(study["cases"], 1):
         state = _state(case["run_dir"], case["t_end_plus"])
         label = f"case {i}/{len(study['cases'])} {study['key']} = {case['value']}"

@@ -58,6 +58,25 @@ def test_study_file_errors_name_key_and_value(tmp_path):
                           vary={"key": "resolution.L_over_h", "values": [16, 4]}))
 
 
+def test_a_case_run_under_other_rules_stops_the_study(tmp_path):
+    """A case directory whose case.yaml derived other values (the rules changed
+    since it ran) is neither kept nor continued: one message, nothing runs."""
+    from parsph.study import run_study
+    base = os.path.join(CASES, "taylor_green2d.yaml")
+    study = load_study(_write(tmp_path, base=base, dir=str(tmp_path / "s"),
+                              vary={"key": "resolution.L_over_h", "values": [16, 24]}))
+    case = study["cases"][1]
+    from parsph.case import load_case
+    stored = yaml.safe_load(load_case(base, case["set"]).to_yaml())
+    stored["derived"]["sound_speed_l"] *= 0.5
+    os.makedirs(case["run_dir"])
+    with open(os.path.join(case["run_dir"], "case.yaml"), "w") as fh:
+        yaml.safe_dump(stored, fh)
+    with pytest.raises(StudyError, match="L_over_h_24.*sound_speed_l"):
+        run_study(study)
+    assert not os.path.exists(study["cases"][0]["run_dir"])
+
+
 def test_taylor_green_study_end_to_end_and_resumable(tmp_path):
     """Two Taylor-Green resolutions: table with the analytic error beside the wall time."""
     study_dir = tmp_path / "tg"

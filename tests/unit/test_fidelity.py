@@ -186,3 +186,17 @@ def test_a_gas_of_its_own_stiffness():
     assert d.sound_speed_l == pytest.approx(max(d.sound_speed_terms.values()))
     assert d.sound_speed_l < one.derived.sound_speed_l
     assert list(Pipeline(own).b_coeff) == [d.B_g, d.B]
+
+
+def test_a_changed_rule_is_caught_by_the_stored_derived_values():
+    """A run's case.yaml records what was derived; a later rule that derives
+    something else from the same input is reported, key by key."""
+    import yaml
+    from parsph.case import derived_changes
+    case = build_case({**RP, "dim": 2})
+    stored = yaml.safe_load(case.to_yaml())
+    assert derived_changes(stored, case) == []
+    stored["derived"]["sound_speed_l"] = 23.9
+    stored["derived"]["sound_speed_rule"] = "capillary"
+    changed = derived_changes(stored, case)
+    assert len(changed) == 2 and changed[0].startswith("sound_speed_l: 23.9 -> 33.8")
