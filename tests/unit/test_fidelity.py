@@ -192,6 +192,7 @@ def test_a_changed_rule_is_caught_by_the_stored_derived_values():
     """A run's case.yaml records what was derived; a later rule that derives
     something else from the same input is reported, key by key."""
     import yaml
+
     from parsph.case import derived_changes
     case = build_case({**RP, "dim": 2})
     stored = yaml.safe_load(case.to_yaml())
