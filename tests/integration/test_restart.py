@@ -83,3 +83,19 @@ def test_stats_resume_drops_rows_after_the_checkpoint(tmp_path):
     w.close()
     steps = [int(line.split(",")[0]) for line in open(path).read().split()[1:]]
     assert steps == [0, 10, 20, 30]
+
+
+def test_restart_refuses_a_checkpoint_derived_under_other_rules(tmp_path):
+    """The checkpoint's own record of the derived values is compared, not a
+    re-derivation of its input: a changed rule (here, a sound speed that the
+    checkpoint says was 0.9x) stops the restart with the values named."""
+    import yaml
+    _run(tmp_path / "a", 40)
+    path = checkpoint.list_checkpoints(str(tmp_path / "a"))[-1]
+    with h5py.File(path, "r+") as fh:
+        stored = yaml.safe_load(fh.attrs["case"])
+        stored["derived"]["sound_speed_l"] *= 0.9
+        fh.attrs["case"] = yaml.safe_dump(stored)
+    import pytest
+    with pytest.raises(checkpoint.CheckpointError, match="other derived values.*sound_speed_l"):
+        _run(tmp_path / "a", 80, restart="latest")
