@@ -16,7 +16,10 @@ errors while the neck is resolved) and the break-up time. Settings:
 * ``weighted``: the defaults with ``flow.surface_tension_form=density_weighted``;
 * ``cfl0.25``, ``cfl0.5``, ``cfl1``: the defaults with ``time.cfl`` = 0.25,
   0.5 (the default) and 1 (the documented stable range ends at 1): fewer steps
-  where the acoustic limit binds, until the capillary limit takes over.
+  where the acoustic limit binds, until the capillary limit takes over;
+* ``cfl1_cap0.5``: cfl 1 with ``time.capillary_number`` = 0.5 (half its
+  documented stable value, as the viscous number's default is), so that the
+  acoustic limit binds at cfl 1.
 
 Rounds alternate the settings, so a noisy machine affects them alike; the
 medians and the ratio of wall times (reference / setting) are printed and
@@ -37,6 +40,7 @@ SETTINGS = {
     "cfl0.25": ["time.cfl=0.25"],
     "cfl0.5": ["time.cfl=0.5"],
     "cfl1": ["time.cfl=1"],
+    "cfl1_cap0.5": ["time.cfl=1", "time.capillary_number=0.5"],
 }
 
 
