@@ -30,9 +30,13 @@ SCENES = tuple(SCENE_MODULES)
 # viscous: Taylor-Green at Re = 0.1, 0.5 and 2 (L/h = 16) with the viscous limit
 # alone binding (cfl = 4, force_number = 4) is stable at 0.25 and blows up at 0.35
 # and 0.5 (tests/integration/test_failures.py); the force limit at its default
-# hides this when both bind. cfl: the default 0.5 halves the steps of 0.25 with the
-# same break-up time, droplets and density errors (2D Rayleigh-Plateau at L/h = 32 and
-# 64, docs/performance.md "Time to solution"); 1 is the edge of the stable range
+# hides this when both bind. cfl: with the capillary, viscous and force limits
+# relaxed, the paper's column keeps its density errors up to 1.25 (2D L/h = 24 and 3D
+# L/h = 20, to t+ = 0.3); at 1.5 the 2D errors jump tenfold and 3D blows up, at 2
+# 2D blows up. The default 1 (with capillary_number 0.5, so that the acoustic limit
+# binds) gives the break-up time, droplets and density errors of 0.25 and 0.5 (2D at
+# L/h = 32 and 64, docs/performance.md "Time to solution"). capillary: the soft drop
+# (density ratio 10) holds its target at 1 and fails at 2; the default is half of 1
 STABLE_NUMBERS = {"cfl": 1.0, "viscous_number": 0.25, "capillary_number": 1.0, "force_number": 1.0}
 OUTPUT_FIELDS = ("x", "v", "rho", "p", "phase", "id", "color")
 # Verlet skin of the neighbour lists in units of h. 0.3 h adds ~33 % (2D) /
@@ -77,9 +81,9 @@ SCHEMA: dict = {
         "max_steps": Key("int", None, positive, "a positive integer or null", nullable=True),
         # the time-step coefficients (integrator.py); above STABLE_NUMBERS the run
         # warns that it is past the documented stability limit (stability experiments)
-        "cfl": Key("float", 0.5, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
+        "cfl": Key("float", 1.0, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
         "viscous_number": Key("float", 0.125, lambda v: 0 < v <= 2, "in (0, 2]; stable up to 0.25"),
-        "capillary_number": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
+        "capillary_number": Key("float", 0.5, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
         "force_number": Key("float", 0.25, lambda v: 0 < v <= 4, "in (0, 4]; stable up to 1"),
         "stats_every": Key("int", 20, positive, "a positive integer (steps)"),
         "progress_seconds": Key("float", 5.0, positive, "> 0 (seconds)"),

@@ -23,5 +23,5 @@ quick:
     flow.We: [0.1]
     flow.epsilon: [1.2]
     sound_speed_fraction: [0.5]
-    time.cfl: [1.0]
+    time.cfl: [0.5]
     flow.surface_tension_form: [density_weighted]

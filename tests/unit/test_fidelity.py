@@ -167,7 +167,8 @@ def test_capillary_limit_uses_the_gas_density():
     case = build_case({**RP, "dim": 2})
     d = case.derived
     ts = TimeStep(case)
-    assert ts.dt_capillary == pytest.approx(0.25 * math.sqrt(d.rho_g * d.h ** 3 / (2 * math.pi * d.sigma)))
+    c_cap = case.time.capillary_number
+    assert ts.dt_capillary == pytest.approx(c_cap * math.sqrt(d.rho_g * d.h ** 3 / (2 * math.pi * d.sigma)))
 
 
 def test_a_gas_of_its_own_stiffness():
