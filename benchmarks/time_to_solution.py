@@ -11,15 +11,15 @@ errors while the neck is resolved) and the break-up time. Settings:
 
 * ``default``: the shipped defaults (projected start, sound speed derived from
   the 1 % target, the paper's CSF);
-* ``reference``: the literal eq. 3.2 start at s_l = 60 u0 and Morris' CFL
-  number 0.25, the paper-style setting the defaults are measured against;
+* ``reference``: the literal eq. 3.2 start at s_l = 60 u0, Morris' CFL
+  number 0.25 and Brackbill's capillary number 0.25, the paper-style setting
+  the defaults are measured against;
 * ``weighted``: the defaults with ``flow.surface_tension_form=density_weighted``;
-* ``cfl0.25``, ``cfl0.5``, ``cfl1``: the defaults with ``time.cfl`` = 0.25,
-  0.5 (the default) and 1 (the documented stable range ends at 1): fewer steps
-  where the acoustic limit binds, until the capillary limit takes over;
-* ``cfl1_cap0.5``: cfl 1 with ``time.capillary_number`` = 0.5 (half its
-  documented stable value, as the viscous number's default is), so that the
-  acoustic limit binds at cfl 1.
+* ``cfl0.25``, ``cfl0.5``, ``cfl1``: ``time.cfl`` = 0.25, 0.5 and 1 with
+  ``time.capillary_number`` = 0.25: fewer steps where the acoustic limit
+  binds, until the capillary limit takes over (at cfl 1);
+* ``cfl1_cap0.5``: cfl 1 with capillary number 0.5 (the defaults, given
+  explicitly): the acoustic limit binds at cfl 1.
 
 Rounds alternate the settings, so a noisy machine affects them alike; the
 medians and the ratio of wall times (reference / setting) are printed and
@@ -35,11 +35,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 SETTINGS = {
     "default": [],
-    "reference": ["rayleigh_plateau.initial_velocity=paper", "flow.sound_speed_l=60", "time.cfl=0.25"],
+    "reference": ["rayleigh_plateau.initial_velocity=paper", "flow.sound_speed_l=60", "time.cfl=0.25",
+                  "time.capillary_number=0.25"],
     "weighted": ["flow.surface_tension_form=density_weighted"],
-    "cfl0.25": ["time.cfl=0.25"],
-    "cfl0.5": ["time.cfl=0.5"],
-    "cfl1": ["time.cfl=1"],
+    "cfl0.25": ["time.cfl=0.25", "time.capillary_number=0.25"],
+    "cfl0.5": ["time.cfl=0.5", "time.capillary_number=0.25"],
+    "cfl1": ["time.cfl=1", "time.capillary_number=0.25"],
     "cfl1_cap0.5": ["time.cfl=1", "time.capillary_number=0.5"],
 }
 
