@@ -36,9 +36,12 @@ def test_momentum_conserved_over_100_steps():
 
 
 def test_pair_terms_alone_conserve_momentum_without_correction():
-    """Pressure, viscous and interface terms (no surface tension) need no correction."""
+    """Pressure, viscous and interface terms (no surface tension) need no correction.
+    (The sound speed is the Mach bound alone, so the particles travel the skin
+    and the lists are rebuilt within the 100 steps.)"""
     case, sim = make_sim({"scene": "drop", "dim": 2, "resolution": {"L_over_h": 24},
-                          "flow": {"sigma": 1e-12, "epsilon": 0.5, "csf_zero_net_force": False},
+                          "flow": {"sigma": 1e-12, "epsilon": 0.5, "csf_zero_net_force": False,
+                                   "sound_speed_l": 3.2},
                           "drop": {"radius": 0.2, "velocity": [0.3, 0.1]}})
     sim.forces()
 
