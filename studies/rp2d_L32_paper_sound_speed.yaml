@@ -9,4 +9,4 @@ set: ["resolution.L_over_h=32", "rayleigh_plateau.initial_velocity=paper", "time
 ranks: 1
 threads: 1
 dir: runs/study_rp2d_L32_paper_sl
-reference: finest
+reference: infinite_sound_speed

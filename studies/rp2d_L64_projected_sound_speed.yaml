@@ -12,4 +12,4 @@ set: ["rayleigh_plateau.initial_velocity=projected", "time.cfl=0.5", "time.capil
 ranks: 2
 threads: 1
 dir: runs/study_rp2d_L64_projected_sl
-reference: finest
+reference: infinite_sound_speed

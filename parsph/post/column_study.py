@@ -9,7 +9,8 @@ names:
   the observed order is positive; with two runs, order 1 is assumed; in any
   other case (or with ``reference: finest``) the finest run; for a study of
   the liquid sound speed (``reference: infinite_sound_speed``) the limit
-  s_l -> infinity of the least-squares fit t_b = t_inf + a / s_l
+  s_l -> infinity of the least-squares fit t_b = t_inf + a / s_l over the
+  three largest sound speeds
   (:func:`infinite_sound_speed`; the density errors that move t_b fall as
   1 / s_l once the start is past, docs/validation.md);
 * growth curve: the RMS difference from the finest run's curve over the
@@ -76,9 +77,12 @@ class ColumnStudy:
         if study["reference"] == "richardson" and len(known) == len(tb):
             ref, order, method = richardson(known, h_ratio)
         if study["reference"] == "infinite_sound_speed" and len(known) >= 2:
-            pts = [(r["value"], t) for r, t in zip(rows, tb) if t is not None]
+            # the three largest sound speeds, as Richardson takes the three finest
+            # runs: the smallest ones lie outside the 1 / s_l regime
+            pts = sorted((r["value"], t) for r, t in zip(rows, tb) if t is not None)[-3:]
             ref, slope, resid = infinite_sound_speed(*zip(*pts))
-            method = (f"s_l -> infinity of the fit t = t_inf + a / s_l over {len(pts)} runs "
+            method = (f"s_l -> infinity of the fit t = t_inf + a / s_l over the runs at s_l = "
+                      f"{', '.join(f'{v:g}' for v, _ in pts)} "
                       f"(a = {slope:.3g} u0, RMS residual {resid:.3f} t+)")
             report["fit_slope"], report["fit_residual_plus"] = slope, resid
         if ref is None:
