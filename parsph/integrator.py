@@ -13,13 +13,13 @@ viscous force is evaluated with v^{n+1/2}, the usual choice for SPH leapfrog.
 
 Time-step limits (the smallest binds; each is logged by name):
 
-* acoustic  dt <= C_cfl h / max_k (s_k + |u|_max)          (C_cfl = 1 by default; 0.25 in Morris 1997)
+* acoustic  dt <= C_cfl h / max_k (s_k + |u|_max)          (C_cfl = 1; Morris 1997: 0.25)
 * viscous   dt <= C_visc h^2 / nu_max                       (C_visc = 0.125, Morris 1997)
             nu_max: the largest kinematic viscosity a particle sees. Eq. 2.10
             uses the harmonic mean mu_ab = 2 mu_a mu_b / (mu_a + mu_b) between
             phases, so a gas particle beside liquid has mu_ab / rho_g (about
             2 nu_g at a viscosity ratio of 100), larger than nu_g itself.
-* capillary dt <= C_cap sqrt(rho_cap h^3 / (2 pi sigma))     (C_cap = 0.5 by default; 0.25 in Brackbill et al. 1992)
+* capillary dt <= C_cap sqrt(rho_cap h^3 / (2 pi sigma))     (C_cap = 0.5; Brackbill et al. 1992: 0.25)
             Brackbill's rho is the mean of the two sides because his force
             density is shared by both; eq. 2.19 divides the force density by
             each particle's own density, so the gas particles of the band get

@@ -229,12 +229,15 @@ def test_a_time_step_forced_past_the_acoustic_limit_is_detected(tmp_path):
 
 @pytest.mark.parametrize("force_number", [0.25, 0.05])
 def test_where_the_force_limit_binds_the_forces_break_weak_compressibility(tmp_path, force_number):
-    """The force limit binds only where |a| > (C_cfl / C_f)^2 (s + |u|)^2 / h, and
-    then a particle gains C_f sqrt(h |a|) > s / 4 per step: a drop whose interface
-    term is 500x the paper's scale (flow.epsilon = 500) fails within a few steps
-    at the default force number and at a fifth of it, at the same physical time,
-    with the cause named: no time step makes such forces weakly compressible."""
-    text = ("scene: drop\ndim: 2\nresolution: {L_over_h: 16}\nflow: {epsilon: 500}\n"
+    """The force limit binds only where |a| h > (C_f / C_cfl)^2 (s + |u|)^2, and
+    where |a| h > s^2 a particle gains C_f sqrt(h |a|) > s / 4 per step: a drop
+    whose interface term is 500x the paper's scale (flow.epsilon = 500) at the
+    sound speed the rule gives without that term (50 u0; with it the rule derives
+    1323 u0 and the forces are weakly compressible again) fails within a few
+    steps at the default force number and at a fifth of it, at the same physical
+    time, with the cause named: no time step makes such forces weakly
+    compressible."""
+    text = ("scene: drop\ndim: 2\nresolution: {L_over_h: 16}\nflow: {epsilon: 500, sound_speed_l: 50}\n"
             "time: {end: 0.3, output_every: 0.3}\n")
     r, s = _run_alone(tmp_path, text, [f"time.force_number={force_number}"])
     assert "(binding limit: force)" in r.stderr and "the force limit binds at step 0" in r.stderr
