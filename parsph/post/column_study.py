@@ -145,7 +145,7 @@ class ColumnStudy:
         if rep["dim"] == 3:
             ax.axhline(paper.BREAKUP_3D_DS2005, color="gray", ls="--", label="DS2005")
         if rep.get("fit_slope") is not None:
-            s_fit = np.geomspace(min(xs), max(xs), 50)
+            s_fit = np.geomspace(sorted(xs)[-3:][0], max(xs), 50)   # over the fitted runs
             ax.plot(s_fit, rep["breakup_reference_plus"] + rep["fit_slope"] / s_fit, "r-", lw=0.8,
                     label="fit t_inf + a / s_l")
         if rep.get("breakup_reference_plus"):
