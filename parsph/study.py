@@ -93,7 +93,7 @@ def load_study(path):
         study["cases"].append({"name": name, "value": v, "run_dir": run_dir, "set": sets,
                                "n_particles": case.derived.n_particles, "scene": case.scene,
                                "dim": case.dim, "t_end_plus": case.time.end,
-                               "base": raw["base"]})
+                               "derived_by": case})
     return study
 
 
@@ -123,7 +123,7 @@ def _check_unchanged(case):
         return
     with open(path) as fh:
         stored = yaml.safe_load(fh)
-    changed = derived_changes(stored, load_case(case["base"], case["set"]))
+    changed = derived_changes(stored, case["derived_by"])
     if changed:
         raise StudyError(
             f"study case {case['name']}: {case['run_dir']} was run with other derived values ("

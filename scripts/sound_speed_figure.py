@@ -14,6 +14,13 @@ import os
 import numpy as np
 
 
+def _case(run_dir):
+    """A run's resolved case (its case.yaml)."""
+    import yaml
+    with open(os.path.join(run_dir, "case.yaml")) as fh:
+        return yaml.safe_load(fh)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("studies", nargs="+")
@@ -30,8 +37,7 @@ def main(argv=None):
         s = np.array([r["value"] for r in rows], float)
         t = np.array([r["breakup_time_plus"] for r in rows])
         err = [r.get("breakup_time_resolution_plus") or 0 for r in rows]
-        label = open(os.path.join(rows[0]["run_dir"], "case.yaml")).read()
-        label = "paper start" if "initial_velocity: paper" in label else "projected start"
+        label = f"{_case(rows[0]['run_dir'])['rayleigh_plateau']['initial_velocity']} start"
         line = ax.errorbar(1 / s, t, yerr=err, fmt="o", capsize=3, label=label)
         if rep.get("fit_slope") is not None:
             x = np.linspace(0, 1 / np.sort(s)[-3:].min(), 50)   # the fitted runs (column_study)
@@ -40,10 +46,7 @@ def main(argv=None):
                     label=f"fit t_inf + a / s_l: t_inf = {rep['breakup_reference_plus']:.3f}")
     for run in a.default:
         s = json.load(open(os.path.join(run, "summary.json")))
-        sl = s["derived"]["sound_speed_l"] if "derived" in s else None
-        if sl is None:
-            import yaml
-            sl = yaml.safe_load(open(os.path.join(run, "case.yaml")))["derived"]["sound_speed_l"]
+        sl = _case(run)["derived"]["sound_speed_l"]
         ax.errorbar([1 / sl], [s["breakup_time_plus"]], yerr=[s.get("breakup_time_resolution_plus") or 0],
                     fmt="k*", ms=10, capsize=3, label=f"defaults (derived s_l = {sl:.1f})")
     ax.set(xlabel="u0 / s_l", ylabel="break-up t+", xlim=(0, None),

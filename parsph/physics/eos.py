@@ -54,7 +54,7 @@ INTERFACE_STEP = 7.0
 
 def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l=7.0,
                       gamma_g=1.4, two_phase=True, transient_rate=0.0, epsilon=0.0,
-                      gas_band=None):
+                      gas_band=True):
     """Lower bounds on the liquid sound speed, one per term (see module doc).
 
     Parameters
@@ -74,9 +74,9 @@ def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l
     epsilon : float
         The interface correction's coefficient (eq. 2.20; 0: off); it acts
         between the phases only, so only where ``two_phase``.
-    gas_band : bool or None
-        Whether the gas band bounds s_l (False for a gas of its own
-        stiffness); None: as ``two_phase``.
+    gas_band : bool
+        Whether the gas band bounds s_l where ``two_phase`` (False for a gas
+        of its own stiffness).
 
     Returns
     -------
@@ -84,7 +84,7 @@ def sound_speed_terms(target, velocity_scale, capillary_pressure, rho_l, gamma_l
         name -> lower bound on s_l, for the terms that apply.
     """
     p_cap = max(capillary_pressure, 0.0)
-    band = two_phase if gas_band is None else (gas_band and two_phase)
+    band = two_phase and gas_band
     terms = {"mach": velocity_scale / math.sqrt(target)}
     # with one B a pressure step moves the gas gamma_l / gamma_g times as much
     gas_factor = gamma_l / gamma_g if band else 1.0
