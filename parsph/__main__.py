@@ -45,6 +45,9 @@ def _parser():
     p.add_argument("run_dir")
     p.add_argument("--compare", nargs="+", default=[], metavar="RUN_DIR",
                    help="overlay the disturbance growth of these (post-processed) runs")
+    p.add_argument("--grid-refine", type=_refine, default=1, metavar="N",
+                   help="colour grid cells of dr / N (default 1: the particle spacing); the "
+                        "results in summary.json are then read on that grid")
     p = sub.add_parser("study", help="run (or continue) a resolution study and write its report")
     p.add_argument("study", help="study YAML file")
     p.add_argument("--report-only", action="store_true",
@@ -156,6 +159,17 @@ def _run(case, args):
     return 0 if summary["status"] == "completed" else 1
 
 
+def _refine(text):
+    """``--grid-refine``: an integer from 1 to 8 (the grid has (N L / dr)^dim cells)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if not 1 <= n <= 8:
+        raise argparse.ArgumentTypeError(f"--grid-refine: value {text!r}; allowed: an integer 1 to 8")
+    return n
+
+
 def _post(args):
     """``post RUN_DIR``; under mpirun every rank reads and grids its share of the particles."""
     from mpi4py import MPI
@@ -170,7 +184,7 @@ def _post(args):
         return 2
     try:
         post_run(args.run_dir, reader=SnapshotReader(comm if comm.Get_size() > 1 else None),
-                 compare=args.compare)
+                 compare=args.compare, grid_refine=args.grid_refine)
     except FileNotFoundError as exc:
         if comm.Get_rank() == 0:
             print(f"parsph: error: {exc}", file=sys.stderr)

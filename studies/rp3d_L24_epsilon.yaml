@@ -3,12 +3,13 @@
 # interface correction term off and on (eq. 2.20, epsilon = 0, 0.5, 0.75).
 # The sound speed follows the rule (20.7, 46.7, 55.3 u0: the interface term
 # binds for epsilon > 0). Break-up by Dai & Schmidt's ligament radius 0.05 r0
-# (post's sub-cell ligament radius), snapshots every 0.2 t+, to t+ = 6.
-# About 3 h on 2 ranks here (`python -m parsph plan` per case).
+# (post's sub-cell ligament radius), snapshots every 0.1 t+, to t+ = 5 (past
+# the paper's t+ = 4.49 frame). About 1.2 h on 2 ranks here (`python -m
+# parsph plan` per case: 0.21, 0.48, 0.57 h lower bounds).
 #   python -m parsph study studies/rp3d_L24_epsilon.yaml
 base: cases/rp3d_L64.yaml
 vary: {key: flow.epsilon, values: [0.0, 0.5, 0.75]}
-set: ["resolution.L_over_h=24", "resolution.h_over_dr=1.5", "time.end=6.0", "time.output_every=0.2",
+set: ["resolution.L_over_h=24", "resolution.h_over_dr=1.5", "time.end=5.0", "time.output_every=0.1",
       "checkpoint.every_minutes=10"]
 ranks: 2
 threads: 1

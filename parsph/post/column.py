@@ -16,10 +16,13 @@ from ..io.grid_xdmf import GridWriter
 from . import breakup, droplets, grid, isosurface
 
 
-def colour_grids(snaps, case, reader):
-    """(t+, colour grid) of each snapshot; every rank of ``reader`` takes part."""
+def colour_grids(snaps, case, reader, grid_refine=1):
+    """(t+, colour grid) of each snapshot; every rank of ``reader`` takes part. The
+    grid's cell is dr / grid_refine (the colour is the same SPH interpolation
+    with the run's h; a finer grid samples it more finely)."""
     d = case["derived"]
-    dim, L, dr, h = case["dim"], d["L"], d["dr"], d["h"]
+    dim, L, h = case["dim"], d["L"], d["h"]
+    dr = d["dr"] / grid_refine
     masses = np.array([d["mass_g"], d["mass_l"]])
     for path in snaps:
         f, a = reader.read(path, ["x", "phase", "rho"])
@@ -28,11 +31,13 @@ def colour_grids(snaps, case, reader):
         yield float(a["t_plus"]), reader.sum(c)
 
 
-def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None):
-    """The paper's grid analysis (module doc); returns the results for summary.json."""
+def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None, grid_refine=1):
+    """The paper's grid analysis (module doc); returns the results for summary.json.
+    ``grid_refine``: the grid's cell is dr / grid_refine (``post --grid-refine``)."""
     compare = references
     d = case["derived"]
-    dim, L, dr = case["dim"], d["L"], d["dr"]
+    dim, L = case["dim"], d["L"]
+    dr = d["dr"] / grid_refine      # the grid's cell
     r0 = case["rayleigh_plateau"]["r0"]
     rows = []
     grids = []
@@ -40,7 +45,7 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None):
     surfaces = {}
     c_last = None
     grid_out = GridWriter(fig_dir, dr)
-    for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader)):
+    for k, (t_plus, c) in enumerate(colour_grids(snaps, case, reader, grid_refine)):
         grid_out.append(t_plus, c)
         rows.append((t_plus, breakup.neck_axis_colour(c), breakup.ligament_radius(c, dr),
                      breakup.r_max(c, dr, L), breakup.axis_colour_min(c),
@@ -53,7 +58,8 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None):
     axis = np.array([r[1] for r in rows])
     lig = np.array([r[2] for r in rows])
     growth = (np.array([r[3] for r in rows]) - r0) / r0
-    out = {"disturbance_growth": {"t_plus": t.tolist(), "value": growth.tolist()}}
+    out = {"disturbance_growth": {"t_plus": t.tolist(), "value": growth.tolist()},
+           "post_grid_cell_over_dr": 1.0 / grid_refine}
     anywhere = np.array([r[4] for r in rows])
     lig_sub = np.array([r[5] for r in rows])
     out["ligament_radius_over_r0"] = {"t_plus": t.tolist(), "value": (lig_sub / r0).tolist(),
@@ -131,7 +137,7 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None):
     return out
 
 
-def grids_share(snaps, case, reader):
+def grids_share(snaps, case, reader, grid_refine=1):
     """A non-root rank's part of a parallel post: its share of every colour grid."""
-    for _ in colour_grids(snaps, case, reader):
+    for _ in colour_grids(snaps, case, reader, grid_refine):
         pass

@@ -80,8 +80,12 @@ def _reference_curves(run_dirs):
     return out
 
 
-def post_run(run_dir, n_panels=6, reader=None, compare=None):
+def post_run(run_dir, n_panels=6, reader=None, compare=None, grid_refine=1):
     """Figures and results of a finished run (module doc); returns the results.
+
+    ``grid_refine`` (``post --grid-refine N``): the scene's colour grid has cells
+    of dr / N, to check that a grid-read result (the 3D break-up time) does not
+    depend on the post grid.
 
     ``reader`` (:class:`parsph.io.snapshot.SnapshotReader`) spreads the colour
     grids over the ranks of a parallel ``post``: every rank reads and
@@ -96,7 +100,7 @@ def post_run(run_dir, n_panels=6, reader=None, compare=None):
             case = yaml.safe_load(read_snapshot_rows(snaps[0], [])[1]["case"])
             share = _hook(case, "POST_PARALLEL")
             if share is not None:
-                share(snaps, case, reader)
+                share(snaps, case, reader, grid_refine=grid_refine)
         return None
     import matplotlib
     matplotlib.use("Agg")
@@ -151,7 +155,7 @@ def post_run(run_dir, n_panels=6, reader=None, compare=None):
         hook = _hook(case, "POST")
         if hook is not None:
             results.update(hook(run_dir=run_dir, snaps=snaps, case=case, fig_dir=fig_dir, plt=plt,
-                                reader=reader, references=references))
+                                reader=reader, references=references, grid_refine=grid_refine))
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
     summary.update(results)

@@ -27,6 +27,12 @@ Initial velocity (``rayleigh_plateau.initial_velocity``):
   gas mid-plane y' = +-L/2), in 3D the decaying K0/K1 solution of the
   unbounded domain (at the box faces it is 3 % of u0).
 
+``rayleigh_plateau.velocity_noise`` (default 0) adds to every velocity
+component a reproducible perturbation, uniform in +-velocity_noise u0 and
+drawn from the particle's id (:func:`id_noise`), so the start is the same
+for any number of ranks: the robustness check of a break-up time against a
+perturbation of the start far below the flow's own.
+
 The lattice is placed so the column holds its nominal width 2 r0 (2D) or
 cross-section pi r0^2 (3D) to within half a row (:func:`lattice_offset`);
 ``derived.liquid_volume`` records the lattice's actual liquid volume, which
@@ -36,7 +42,7 @@ import math
 
 import numpy as np
 
-from ..schema import Key, positive
+from ..schema import Key, nonnegative, positive
 from .lattice import lattice, transverse_coordinates
 
 NAME = "rayleigh_plateau"
@@ -46,6 +52,7 @@ BLOCK = {
     "r0": Key("float", 0.1, lambda v: 0 < v < 0.5, "0 < r0 < L/2 = 0.5"),
     "u0": Key("float", 1.0, positive, "> 0"),
     "initial_velocity": Key("str", "projected", choices=VELOCITIES),
+    "velocity_noise": Key("float", 0.0, nonnegative, ">= 0 (in u0; 0 = none)"),
 }
 FLOW_KEYS = {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l", "gamma_g",
              "sound_speed_l", "sound_speed_g", "density_error_target", "background_pressure",
@@ -163,12 +170,26 @@ def initial_velocity(x, liquid, dim, L, r0, u0, mode):
     return v
 
 
+def id_noise(ids, n_comp):
+    """Uniform numbers in [-1, 1), shape (len(ids), n_comp), a function of the id
+    alone (splitmix64 of id * n_comp + component): independent of the ranks."""
+    with np.errstate(over="ignore"):
+        z = (np.asarray(ids, np.uint64)[:, None] * np.uint64(n_comp)
+             + np.arange(n_comp, dtype=np.uint64)[None, :] + np.uint64(0x9E3779B97F4A7C15))
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        z = z ^ (z >> np.uint64(31))
+    return (z >> np.uint64(11)).astype(np.float64) * 2.0 ** -52 - 1.0
+
+
 def build(case, x_lo, x_hi):
     d = case.derived
     p = case.params
     x, ids = lattice(case.dim, d.n_side, d.dr, x_lo, x_hi, offset=d.lattice_offset)
     liquid = liquid_mask(x, case.dim, d.L, p["r0"])
     v = initial_velocity(x, liquid, case.dim, d.L, p["r0"], p["u0"], p["initial_velocity"])
+    if p["velocity_noise"] > 0:
+        v += p["velocity_noise"] * p["u0"] * id_noise(ids, case.dim)
     return {"x": x, "v": v, "phase": liquid.astype(np.int8), "id": ids}
 
 

@@ -153,3 +153,38 @@ drop: {{radius: 0.25}}
                        env=MPI_ENV, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert json.loads((run / "summary.json").read_text())["steps"] == summary["steps"] + 10
+
+
+def test_post_grid_refine_reads_the_same_column(tmp_path):
+    """``post --grid-refine 2`` (cells dr / 2): the 3D column's sub-cell ligament
+    radius and eq. 3.6's r_max (what the break-up time and Fig. 3 read) agree with
+    the dr grid's to within the sub-cell precision (dr / 8); a bad N names the
+    option. (The droplet volume counts whole cells: it moves by up to a half-cell
+    shell between grids, not a precision to test here.)"""
+    case = _case(tmp_path, f"""
+scene: rayleigh_plateau
+dim: 3
+resolution: {{L_over_h: 24, h_over_dr: 1.5}}
+time: {{end: 1.0, output_every: 1.0, max_steps: 2}}
+output: {{dir: {tmp_path}/run}}
+""")
+    run = str(tmp_path / "run")
+    r = subprocess.run([sys.executable, "-m", "parsph", case], capture_output=True, text=True, env=MPI_ENV)
+    assert r.returncode == 0, r.stderr[-2000:]
+    got = {}
+    for n in (1, 2):
+        r = subprocess.run([sys.executable, "-m", "parsph", "post", run, "--grid-refine", str(n)],
+                           capture_output=True, text=True, env=MPI_ENV)
+        assert r.returncode == 0, r.stderr[-2000:]
+        got[n] = json.loads((tmp_path / "run" / "summary.json").read_text())
+        assert got[n]["post_grid_cell_over_dr"] == 1.0 / n
+    precision = got[1]["ligament_radius_over_r0"]["precision_over_r0"]
+    lig = [g["ligament_radius_over_r0"]["value"][0] for g in (got[1], got[2])]
+    growth = [g["disturbance_growth"]["value"][0] for g in (got[1], got[2])]
+    print(f"ligament radius / r0 at t+ 0: {lig[0]:.4f} (dr grid), {lig[1]:.4f} (dr/2); "
+          f"r_max - r0: {growth[0]:.4f}, {growth[1]:.4f}")
+    assert abs(lig[0] - lig[1]) < precision
+    assert abs(growth[0] - growth[1]) < precision
+    r = subprocess.run([sys.executable, "-m", "parsph", "post", run, "--grid-refine", "0"],
+                       capture_output=True, text=True, env=MPI_ENV)
+    assert r.returncode == 2 and "--grid-refine: value '0'" in r.stderr

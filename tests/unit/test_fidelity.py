@@ -95,6 +95,27 @@ def test_shipped_start_and_its_velocity():
     assert np.all(v[:, 1] == 0) and np.all(v[p["phase"] == 0] == 0)
 
 
+def test_velocity_noise_is_a_function_of_the_id_alone():
+    """``velocity_noise``: the same perturbation for one slab or two, bounded by the
+    amplitude, centred, and nothing at the default 0."""
+    from parsph.scenes import rayleigh_plateau as rp
+    amp = 1e-3
+    case = build_case({**RP, "dim": 3, "resolution": {"L_over_h": 20, "h_over_dr": 1.5},
+                       "rayleigh_plateau": {"velocity_noise": amp}})
+    whole = rp.build(case, 0.0, 1.0)
+    halves = [rp.build(case, 0.0, 0.5), rp.build(case, 0.5, 1.0)]
+    ids = np.concatenate([p["id"] for p in halves])
+    v = np.concatenate([p["v"] for p in halves])
+    order, o2 = np.argsort(whole["id"]), np.argsort(ids)
+    assert np.array_equal(whole["id"][order], ids[o2])
+    assert np.array_equal(whole["v"][order], v[o2])
+    plain = rp.build(build_case({**RP, "dim": 3, "resolution": {"L_over_h": 20, "h_over_dr": 1.5}}),
+                     0.0, 1.0)
+    dv = whole["v"] - plain["v"]
+    assert np.abs(dv).max() <= amp and np.abs(dv).max() > 0.99 * amp
+    assert abs(dv.mean()) < 0.05 * amp and dv.std() == pytest.approx(amp / math.sqrt(3), rel=0.05)
+
+
 def test_sound_speed_rule_terms_and_override():
     """Each term of physics/eos.py at 2D L/h = 64 (sigma = 1/14, 2h = 1/32)."""
     d = build_case({**RP, "dim": 2}).derived
