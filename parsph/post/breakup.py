@@ -49,36 +49,68 @@ def ligament_radius(c, dr, threshold=0.5):
     return float(size.min())
 
 
+def _slice_centre(g, threshold):
+    """Where the rays of a 3D slice start, in node coordinates: the (c - threshold)-
+    weighted centroid of the slice's c >= threshold nodes (the thread's own core,
+    which need not be on the box axis once the thread bends or beads), or the
+    slice's largest colour where the centroid falls outside the region; None when
+    no node reaches the threshold. Offsets are taken from the box centre, where
+    the column lies, so the region does not straddle the periodic faces."""
+    n = g.shape[0]
+    centre = n / 2 - 0.5
+    w = np.where(g >= threshold, g - threshold, 0.0)
+    if g.max() < threshold:
+        return None
+    ax = np.arange(n) - centre
+    total = w.sum()
+    if total > 0:
+        cy, cz = centre + (w.sum(axis=1) * ax).sum() / total, centre + (w.sum(axis=0) * ax).sum() / total
+        from scipy.ndimage import map_coordinates
+        if map_coordinates(g, [[cy], [cz]], order=1, mode="grid-wrap")[0] >= threshold:
+            return cy, cz
+    i, j = np.unravel_index(np.argmax(g), g.shape)
+    return float(i), float(j)
+
+
 def ligament_radius_subcell(c, dr, threshold=0.5, n_angles=32, samples_per_cell=8):
     """Thinnest slice's radius of the c = threshold contour at sub-cell precision.
 
     In each x-slice the colour is interpolated (bilinear, periodic) along rays
-    from the axis (2 in 2D: +-y; ``n_angles`` in 3D) at ``samples_per_cell``
-    points per cell, and the first crossing of ``threshold`` on each ray is
-    interpolated linearly; the slice's radius is the half-width (2D) or the
-    equivalent radius sqrt(mean r^2) (3D) of those crossings, 0 where the axis
-    itself is below the threshold. Precision: about dr / ``samples_per_cell``
-    plus the bilinear interpolation error of the grid, far finer than the
-    cell-count radius of :func:`ligament_radius`; but the colour is a kernel
-    average, so a ligament thinner than about h has c < 0.5 on its axis and
-    reads as broken whatever the grid.
+    from a centre inside the contour (2 in 2D: +-y from the axis; ``n_angles`` in
+    3D from the thread's own core, :func:`_slice_centre`) at
+    ``samples_per_cell`` points per cell, and the first crossing of
+    ``threshold`` on each ray is interpolated linearly; the slice's radius is the
+    half-width (2D) or sqrt(mean r^2) (3D), which is sqrt(area / pi) of the
+    contour for any centre it is star-shaped about. A 2D slice whose axis is
+    below the threshold, or a 3D slice with no node at or above it, has radius
+    0. Precision: about dr / ``samples_per_cell`` plus the bilinear
+    interpolation error of the grid, far finer than the cell-count radius of
+    :func:`ligament_radius`; but the colour is a kernel average, so a ligament
+    thinner than about h has c < 0.5 everywhere and reads as broken whatever
+    the grid.
     """
     from scipy.ndimage import map_coordinates
 
     n = c.shape[1]
-    centre = n / 2 - 0.5                         # the axis in node coordinates
+    axis = n / 2 - 0.5                           # the box axis in node coordinates
     step = 1.0 / samples_per_cell
     s = np.arange(0.0, n / 2, step)              # distance along the ray, in cells
     angles = np.array([0.0, np.pi]) if c.ndim == 2 else np.linspace(0, 2 * np.pi, n_angles, endpoint=False)
     best = np.inf
     for i in range(c.shape[0]):
+        if c.ndim == 2:
+            start = (axis, None)
+        else:
+            start = _slice_centre(c[i], threshold)
+            if start is None:
+                return 0.0
         radii = []
         for th in angles:
-            yy = centre + s * np.cos(th)
+            yy = start[0] + s * np.cos(th)
             if c.ndim == 2:
                 vals = map_coordinates(c[i], [yy], order=1, mode="grid-wrap")
             else:
-                zz = centre + s * np.sin(th)
+                zz = start[1] + s * np.sin(th)
                 vals = map_coordinates(c[i], [yy, zz], order=1, mode="grid-wrap")
             below = np.nonzero(vals < threshold)[0]
             if len(below) == 0:
@@ -90,9 +122,10 @@ def ligament_radius_subcell(c, dr, threshold=0.5, n_angles=32, samples_per_cell=
                 r = s[k - 1] + step * (vals[k - 1] - threshold) / (vals[k - 1] - vals[k])
             radii.append(r * dr)
         radii = np.asarray(radii)
-        size = radii.mean() if c.ndim == 2 else np.sqrt((radii ** 2).mean())
-        if np.any(radii == 0.0):
-            size = 0.0
+        if c.ndim == 2:
+            size = 0.0 if np.any(radii == 0.0) else radii.mean()
+        else:
+            size = np.sqrt((radii ** 2).mean())
         best = min(best, size)
     return float(best)
 

@@ -150,7 +150,8 @@ class ColumnStudy:
                     label="fit t_inf + a / s_l")
         if rep.get("breakup_reference_plus"):
             ax.axhline(rep["breakup_reference_plus"], color="r", lw=0.8, ls=":", label="reference")
-        ax.set_xscale("log", base=2)
+        if resolution or rep["key"] == "flow.sound_speed_l":
+            ax.set_xscale("log", base=2)      # refinement ratios; a linear key (epsilon) stays linear
         ax.set(xlabel=key, ylabel="break-up t+",
                title="break-up time against resolution (Fig. 7)" if resolution
                else f"break-up time against {key}")
@@ -161,7 +162,8 @@ class ColumnStudy:
         fig, ax = plt.subplots(figsize=(5.5, 3.8))
         for r, (t, g) in zip(rows, rep["curves"]):
             ax.plot(t, g, label=f"{key} = {r['value']}")
-        ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)", title="disturbance growth (Fig. 8)")
+        ax.set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)",
+               title="disturbance growth (Fig. %d)" % (8 if rep["dim"] == 2 else 3))
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(os.path.join(study["dir"], "growth_all.png"), dpi=110)

@@ -52,7 +52,7 @@ BLOCK = {
     "r0": Key("float", 0.1, lambda v: 0 < v < 0.5, "0 < r0 < L/2 = 0.5"),
     "u0": Key("float", 1.0, positive, "> 0"),
     "initial_velocity": Key("str", "projected", choices=VELOCITIES),
-    "velocity_noise": Key("float", 0.0, nonnegative, ">= 0 (in u0; 0 = none)"),
+    "velocity_noise": Key("float", 0.0, nonnegative, ">= 0 (u0)"),
 }
 FLOW_KEYS = {"We", "Re", "density_ratio", "viscosity_ratio", "epsilon", "gamma_l", "gamma_g",
              "sound_speed_l", "sound_speed_g", "density_error_target", "background_pressure",

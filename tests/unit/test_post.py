@@ -148,3 +148,22 @@ def test_subcell_ligament_radius_of_a_known_thread(dim):
     assert got == pytest.approx(a_neck, abs=0.1 * dr)
     # a thread whose axis colour is below 0.5 reads as broken
     assert breakup.ligament_radius_subcell(0.4 * c, dr) == 0.0
+
+
+def test_subcell_ligament_radius_of_a_thread_off_the_axis():
+    """A 3D thread of radius a whose core is 0.6 r0 off the box axis at the neck
+    (it bends there, as a beading thread does): read about its own core, to a
+    tenth of a cell, though the colour on the box axis is below 0.5 there."""
+    n, L = 48, 1.0                                   # r0 = 0.1
+    dr = L / n
+    x = (np.arange(n) + 0.5) * dr
+    y = x - 0.5
+    a_neck = 0.039
+    a = a_neck + 0.05 * (1 - np.cos(2 * np.pi * x))
+    shift = 0.06 * np.cos(np.pi * x) ** 2           # 0.6 r0 at the neck, 0 mid-way
+    r = np.hypot(y[None, :, None] - shift[:, None, None], y[None, None, :])
+    c = 0.5 * (1 - np.tanh((r - a[:, None, None]) / dr))
+    centre = n // 2
+    assert c[0, centre, centre] < 0.5 < c[0].max()  # the box axis misses the thread at the neck
+    got = breakup.ligament_radius_subcell(c, dr)
+    assert got == pytest.approx(a_neck, abs=0.1 * dr)

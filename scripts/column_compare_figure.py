@@ -1,0 +1,97 @@
+"""Side by side 3D Rayleigh-Plateau runs: the paper's Figs. 2 and 3 (docs figures).
+
+    python scripts/column_compare_figure.py RUN_DIR [RUN_DIR ...] --times 1 2 2.5 3 4.5 \
+        [--label KEY] --out docs/figures/F  # writes F_isosurfaces.png and F_curves.png
+
+``F_isosurfaces.png``: one row per run, the c = 0.5 isosurface of the colour
+grid (the run's kernel on the dr grid, as ``post``) at the snapshots nearest
+to ``--times`` (Fig. 2). ``F_curves.png``: from each run's ``summary.json``
+(``post`` first) the disturbance growth of eq. 3.6 (Fig. 3) and the sub-cell
+ligament radius with Dai & Schmidt's 0.05 r0 line. ``--label`` names the case
+key that tells the runs apart (default flow.epsilon).
+"""
+import argparse
+import json
+import os
+
+import numpy as np
+import yaml
+
+
+def _get(case, dotted):
+    v = case
+    for part in dotted.split("."):
+        v = v[part]
+    return v
+
+
+def _nearest_snapshots(run_dir, times):
+    from parsph.io.snapshot import list_snapshots, read_snapshot_rows
+    snaps = list_snapshots(run_dir)
+    t = np.array([read_snapshot_rows(p, [])[1]["t_plus"] for p in snaps])
+    return [snaps[int(np.argmin(np.abs(t - tt)))] for tt in times]
+
+
+def _surface(path):
+    from parsph.io.snapshot import read_snapshot
+    from parsph.post import grid, isosurface
+    f, a = read_snapshot(path)
+    case = yaml.safe_load(a["case"])
+    d = case["derived"]
+    masses = np.array([d["mass_g"], d["mass_l"]])
+    c = grid.colour_grid(f["x"], f["phase"].astype(float), masses[f["phase"]] / f["rho"], 3,
+                         d["L"], d["dr"], d["h"])
+    return isosurface.triangles(c, d["dr"]), float(a["t_plus"]), d["L"]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--times", nargs="+", type=float, default=[1.0, 2.0, 3.0, 4.5])
+    ap.add_argument("--label", default="flow.epsilon")
+    ap.add_argument("--out", required=True, help="path prefix of the two figures")
+    a = ap.parse_args(argv)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from parsph.post import isosurface
+    labels = []
+    for run in a.runs:
+        with open(os.path.join(run, "case.yaml")) as fh:
+            labels.append(f"{a.label.split('.')[-1]} = {_get(yaml.safe_load(fh), a.label)}")
+    nr, nc = len(a.runs), len(a.times)
+    fig = plt.figure(figsize=(2.6 * nc, 2.5 * nr))
+    for i, run in enumerate(a.runs):
+        for j, path in enumerate(_nearest_snapshots(run, a.times)):
+            tri, t_plus, L = _surface(path)
+            ax = fig.add_subplot(nr, nc, i * nc + j + 1, projection="3d")
+            isosurface.render(ax, tri, L, title=f"{labels[i]}, t+ = {t_plus:.2f}", span=0.6)
+    fig.suptitle("isosurface c = 0.5 (Fig. 2)")
+    fig.tight_layout()
+    fig.savefig(a.out + "_isosurfaces.png", dpi=100)
+    plt.close(fig)
+
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
+    for run, label in zip(a.runs, labels):
+        with open(os.path.join(run, "summary.json")) as fh:
+            s = json.load(fh)
+        g, lig = s["disturbance_growth"], s["ligament_radius_over_r0"]
+        tb = s.get("breakup_time_plus")
+        axs[0].plot(g["t_plus"], g["value"], label=label)
+        axs[1].plot(lig["t_plus"], lig["value"],
+                    label=label + (f" (0.05 r0 at t+ {tb:.2f})" if tb is not None else ""))
+    axs[0].set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)", title="disturbance growth (Fig. 3)")
+    axs[1].axhline(0.05, color="gray", ls="--", lw=0.8)
+    axs[1].set(xlabel="t+", ylabel="ligament radius / r0 (sub-cell)", ylim=(0, None),
+               title="thinnest c = 0.5 radius (DS2005: break-up at 0.05 r0)")
+    for ax in axs:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(a.out + "_curves.png", dpi=110)
+    plt.close(fig)
+    print(f"wrote {a.out}_isosurfaces.png and {a.out}_curves.png")
+
+
+if __name__ == "__main__":
+    main()
