@@ -10,10 +10,14 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 NP ?= 2
 DEMO_DIR ?= runs/demo_rp2d_L64
 
-.PHONY: setup demo test test-slow test-scale check bench clean
+.PHONY: setup setup-test demo test test-slow test-scale check bench clean
 
 setup:
 	@bash scripts/setup.sh
+
+# the tests also need Debian's ParaView (pvpython reads our XDMF)
+setup-test:
+	@PARSPH_WITH_PARAVIEW=1 bash scripts/setup.sh
 
 # the demo runs NP ranks (default 2), one Numba thread each
 MPIRUN := mpirun --oversubscribe -x NUMBA_NUM_THREADS=1
@@ -22,7 +26,7 @@ demo: setup
 	$(PY) -m parsph post $(DEMO_DIR)
 	@echo "demo: figures in $(DEMO_DIR)/figures, numbers in $(DEMO_DIR)/summary.json"
 
-test: setup
+test: setup-test
 	$(PY) -m pytest -q tests/unit tests/integration tests/validation -m "not slow"
 	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(MPIRUN) -n 3 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi

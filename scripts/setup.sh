@@ -22,6 +22,16 @@ if [ $need_apt = 1 ] && [ -z "${PARSPH_SKIP_APT:-}" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq openmpi-bin libopenmpi-dev libhdf5-openmpi-dev pkg-config >/dev/null
 fi
 
+# 1b. For the tests (PARSPH_WITH_PARAVIEW=1, set by `make test`): Debian's
+#     ParaView, whose pvpython reads our XDMF in tests/integration/test_paraview.py.
+if [ -n "${PARSPH_WITH_PARAVIEW:-}" ] && ! command -v pvpython >/dev/null 2>&1 \
+   && [ -z "${PARSPH_SKIP_APT:-}" ]; then
+  log "installing Debian's paraview (pvpython, for the XDMF reader tests; once)"
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends paraview python3-paraview >/dev/null
+fi
+
 # 2. Virtual environment and Python packages.
 if [ ! -x "$PY" ]; then
   log "creating $VENV"
