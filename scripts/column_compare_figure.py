@@ -6,7 +6,8 @@
 ``F_isosurfaces.png``: one row per run, the c = 0.5 isosurface of the colour
 grid (the run's kernel on the dr grid, as ``post``) at the snapshots nearest
 to ``--times`` (Fig. 2). ``F_curves.png``: from each run's ``summary.json``
-(``post`` first) the disturbance growth of eq. 3.6 (Fig. 3) and the sub-cell
+(``post`` first) the disturbance growth of eq. 3.6 (Fig. 3; the grid's, in
+whole cells, and the particles' from ``stats.csv``) and the sub-cell
 ligament radius with Dai & Schmidt's 0.05 r0 line. ``--label`` names the case
 key that tells the runs apart (default flow.epsilon).
 """
@@ -55,6 +56,7 @@ def main(argv=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from parsph.io.rundir import read_stats
     from parsph.post import isosurface
     labels = []
     for run in a.runs:
@@ -78,7 +80,10 @@ def main(argv=None):
             s = json.load(fh)
         g, lig = s["disturbance_growth"], s["ligament_radius_over_r0"]
         tb = s.get("breakup_time_plus")
-        axs[0].plot(g["t_plus"], g["value"], label=label)
+        line, = axs[0].plot(g["t_plus"], g["value"], label=label + " (grid, whole cells)")
+        st = read_stats(run)
+        axs[0].plot(st["t_plus"], st["rmax_over_r0"], "--", lw=0.8, color=line.get_color(),
+                    label=label + " (particles)")
         axs[1].plot(lig["t_plus"], lig["value"],
                     label=label + (f" (0.05 r0 at t+ {tb:.2f})" if tb is not None else ""))
     axs[0].set(xlabel="t+", ylabel="(r_max - r0) / r0  (eq. 3.6)", title="disturbance growth (Fig. 3)")
