@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from dataclasses import dataclass, field, fields
 
 import yaml
@@ -220,6 +221,27 @@ class Case:
 
 
 # --------------------------------------------------------------------------- loading
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2's floats: ``1e-6`` and ``2E3`` are
+    numbers, as a user writing a case file or ``--set`` means them (YAML 1.1,
+    PyYAML's default, reads them as strings unless they hold a dot)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                |[-+]?\.(?:inf|Inf|INF)
+                |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def load_yaml(text_or_stream):
+    """A user's YAML (case, study or map file, ``--set`` value), 1e-6 read as a number."""
+    return yaml.load(text_or_stream, Loader=_Loader)
+
+
 def apply_overrides(raw, overrides):
     """Apply ``--set a.b=value`` strings (value parsed as YAML) to a raw tree."""
     raw = copy.deepcopy(raw)
@@ -228,7 +250,7 @@ def apply_overrides(raw, overrides):
             raise CaseError(f"--set {item!r}: expected key.path=value")
         path, text = item.split("=", 1)
         try:
-            value = yaml.safe_load(text)
+            value = load_yaml(text)
         except yaml.YAMLError as exc:
             raise CaseError(f"--set {item!r}: value is not valid YAML ({exc})") from None
         node = raw
@@ -245,7 +267,7 @@ def read_yaml(path, what="case", error=CaseError):
     """The YAML tree of a ``what`` file; ``error`` (one message) if missing or invalid."""
     try:
         with open(path) as fh:
-            return yaml.safe_load(fh) or {}
+            return load_yaml(fh) or {}
     except FileNotFoundError:
         raise error(f"{what} file {str(path)!r} not found") from None
     except yaml.YAMLError as exc:

@@ -116,9 +116,11 @@ class ColumnStudy:
                 fmt(r.get("breakup_time_plus_axis_anywhere"), ".3f"),
                 fmt(r.get("particle_pinch_time_plus"), ".3f"),
                 ", ".join(f"{x:.2f}" for x in r["droplets_radius_over_r0"]) or "-"])
-        foot = ["Break-up t+: the colour on the axis at the neck reaching 0.5 (post/breakup.py); "
-                "'axis anywhere': the literal criterion; 'particle pinch': no liquid particle "
-                "across the neck (stats.csv).",
+        crit = ("the colour on the axis at the neck reaching 0.5" if rep["dim"] == 2 else
+                "the sub-cell ligament radius reaching 0.05 r0 (DS2005)")
+        foot = [f"Break-up t+: {crit} (post/breakup.py); "
+                "'axis anywhere': the colour anywhere on the axis reaching 0.5 (the paper's literal "
+                "criterion); 'particle pinch': no liquid particle across the neck (stats.csv).",
                 f"Break-up reference t+ = {fmt(rep['breakup_reference_plus'], '.3f')}: "
                 f"{rep['breakup_reference_method']}.",
                 f"Growth error: RMS against the {rep['growth_reference']}."]

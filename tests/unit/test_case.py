@@ -66,6 +66,19 @@ def test_overrides_and_resolved_case_round_trip(tmp_path):
     assert again.derived == c.derived
 
 
+def test_exponent_floats_are_numbers_in_files_and_overrides(tmp_path):
+    """YAML 1.1 (PyYAML's default) reads 1e-6 as a string; a case file and --set
+    read it as the number a user means, while a quoted "1e-6" stays a string."""
+    p = tmp_path / "c.yaml"
+    p.write_text("scene: rayleigh_plateau\nrayleigh_plateau: {velocity_noise: 1e-6}\n"
+                 "flow: {sound_speed_l: 3E1}\n")
+    case = load_case(str(p), ["time.end=5e-1"])
+    assert case.params["velocity_noise"] == 1e-6 and case.time.end == 0.5
+    assert case.derived.sound_speed_l == 30.0
+    with pytest.raises(CaseError, match="velocity_noise"):
+        load_case(str(p), ['rayleigh_plateau.velocity_noise="1e-6"'])
+
+
 def test_all_shipped_cases_load():
     files = sorted(glob.glob(os.path.join(CASES, "*.yaml")))
     names = {os.path.basename(f) for f in files}
