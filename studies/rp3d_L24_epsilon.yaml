@@ -4,8 +4,8 @@
 # The sound speed follows the rule (20.7, 46.7, 55.3 u0: the interface term
 # binds for epsilon > 0). Break-up by Dai & Schmidt's ligament radius 0.05 r0
 # (post's sub-cell ligament radius), snapshots every 0.1 t+, to t+ = 5 (past
-# the paper's t+ = 4.49 frame). About 1.2 h on 2 ranks here (`python -m
-# parsph plan` per case: 0.21, 0.48, 0.57 h lower bounds).
+# the paper's t+ = 4.49 frame). About 50 min on 2 ranks here (11, 22 and 17
+# min; results in docs/validation.md).
 #   python -m parsph study studies/rp3d_L24_epsilon.yaml
 base: cases/rp3d_L64.yaml
 vary: {key: flow.epsilon, values: [0.0, 0.5, 0.75]}
