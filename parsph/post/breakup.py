@@ -56,16 +56,17 @@ def _slice_centre(g, threshold):
     slice's largest colour where the centroid falls outside the region; None when
     no node reaches the threshold. Offsets are taken from the box centre, where
     the column lies, so the region does not straddle the periodic faces."""
+    from scipy.ndimage import map_coordinates
+
+    if g.max() < threshold:
+        return None
     n = g.shape[0]
     centre = n / 2 - 0.5
     w = np.where(g >= threshold, g - threshold, 0.0)
-    if g.max() < threshold:
-        return None
     ax = np.arange(n) - centre
     total = w.sum()
     if total > 0:
         cy, cz = centre + (w.sum(axis=1) * ax).sum() / total, centre + (w.sum(axis=0) * ax).sum() / total
-        from scipy.ndimage import map_coordinates
         if map_coordinates(g, [[cy], [cz]], order=1, mode="grid-wrap")[0] >= threshold:
             return cy, cz
     i, j = np.unravel_index(np.argmax(g), g.shape)
