@@ -34,15 +34,14 @@ def _nearest_snapshots(run_dir, times):
 
 
 def _surface(path):
-    from parsph.io.snapshot import read_snapshot
-    from parsph.post import grid, isosurface
-    f, a = read_snapshot(path)
-    case = yaml.safe_load(a["case"])
+    """The c = 0.5 isosurface of one snapshot's colour grid, as ``post`` grids it."""
+    from parsph.io.snapshot import SnapshotReader, read_snapshot_rows
+    from parsph.post import isosurface
+    from parsph.post.column import colour_grids
+    case = yaml.safe_load(read_snapshot_rows(path, [])[1]["case"])
+    t_plus, c = next(colour_grids([path], case, SnapshotReader()))
     d = case["derived"]
-    masses = np.array([d["mass_g"], d["mass_l"]])
-    c = grid.colour_grid(f["x"], f["phase"].astype(float), masses[f["phase"]] / f["rho"], 3,
-                         d["L"], d["dr"], d["h"])
-    return isosurface.triangles(c, d["dr"]), float(a["t_plus"]), d["L"]
+    return isosurface.triangles(c, d["dr"]), t_plus, d["L"]
 
 
 def main(argv=None):
