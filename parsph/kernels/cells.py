@@ -211,10 +211,20 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
     """One pass over the ``active`` cells (those holding owned particles; threads
     take cells): for each owned particle of a cell, its candidates in the
     (2 reach + 1)^dim cells around it. ``fill`` False counts them into
-    ``counts``; True writes them at ``offsets`` and sorts them by their keys
+    ``counts``; True writes them at ``offsets`` in the order of their keys
     ``ks``. Working per cell finds the neighbour cells once per cell, not per
     particle; ``xs``, ``ks`` are positions and keys in cell order (contiguous
-    reads in the inner loop)."""
+    reads in the inner loop).
+
+    The fill sorts the candidates of the whole stencil once per cell (about
+    five times fewer sorts than one per particle, each of a list about twice as
+    long) and then keeps, for each particle of the cell, those within reach in
+    that order, so every list comes out sorted without a sort of its own. A
+    fixed order (by global id) makes every sum independent of the cell layout,
+    the thread count and the rank count: serial and parallel runs agree bit for
+    bit. ``ks`` runs sorted per cell (:func:`_sort_cells_by_key`) make the
+    stencil's insertion-sort runs nearly ordered.
+    """
     dim = xs.shape[1]
     dim3 = dim == 3
     nnc = (2 * reach + 1) ** dim
@@ -223,13 +233,59 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
         cells = np.empty(nnc, np.int64)
         shift = np.empty((nnc, dim))
         _neighbour_cells(c, shape, periodic, reach, length, cells, shift)
-        cap = 0
+        if not fill:
+            for s in range(start[c], start[c + 1]):
+                a = order[s]
+                if a >= n_owned:
+                    continue
+                xa = xs[s, 0]
+                ya = xs[s, 1]
+                za = xs[s, 2] if dim3 else 0.0
+                cnt = 0
+                for k in range(nnc):
+                    cc = cells[k]
+                    if cc < 0:
+                        continue
+                    sx = shift[k, 0]
+                    sy = shift[k, 1]
+                    sz = shift[k, 2] if dim3 else 0.0
+                    for t in range(start[cc], start[cc + 1]):
+                        cnt += np.int64(_r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max)
+                counts[a] = cnt
+            continue
+        m = 0
         for k in range(nnc):
             if cells[k] >= 0:
-                cap += start[cells[k] + 1] - start[cells[k]]
-        m = cap if fill else 0
+                m += start[cells[k] + 1] - start[cells[k]]
+        # the stencil's candidates, their slots and stencil cells; key and place
+        # in one int64 (one array to sort)
         kbuf = np.empty(m, np.int64)
         kt = np.empty(m, np.int64)
+        slot = np.empty(m, np.int64)
+        cell_k = np.empty(m, np.int64)
+        i = 0
+        for k in range(nnc):
+            cc = cells[k]
+            if cc < 0:
+                continue
+            for t in range(start[cc], start[cc + 1]):
+                kbuf[i] = (ks[t] << 32) | i
+                slot[i] = t
+                cell_k[i] = k
+                i += 1
+        _sort_keys(kbuf, m, kt)
+        # in key order: position and periodic shift (contiguous for the filter below)
+        cand = np.empty((m, 2 * dim))
+        local = np.empty(m, np.int32)
+        for i in range(m):
+            g = kbuf[i] & 0xFFFFFFFF
+            t = slot[g]
+            k = cell_k[g]
+            for d in range(dim):
+                cand[i, d] = xs[t, d]
+                cand[i, dim + d] = shift[k, d]
+            local[i] = order[t]
+        row = np.empty(m, np.int32)
         for s in range(start[c], start[c + 1]):
             a = order[s]
             if a >= n_owned:
@@ -237,30 +293,38 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
             xa = xs[s, 0]
             ya = xs[s, 1]
             za = xs[s, 2] if dim3 else 0.0
-            pos = offsets[a] if fill else 0
             cnt = 0
-            for k in range(nnc):
-                cc = cells[k]
-                if cc < 0:
-                    continue
-                sx = shift[k, 0]
-                sy = shift[k, 1]
-                sz = shift[k, 2] if dim3 else 0.0
-                for t in range(start[cc], start[cc + 1]):
-                    if _r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max:
-                        if fill:
-                            # key and index in one int64: one array to sort
-                            kbuf[cnt] = (ks[t] << 32) | order[t]
-                        cnt += 1
-            if fill:
-                # a fixed order (by global id) makes every sum independent of the
-                # cell layout, the thread count and the rank count: serial and
-                # parallel runs then agree bit for bit.
-                _sort_keys(kbuf, cnt, kt)
-                for i in range(cnt):
-                    nbr[pos + i] = kbuf[i] & 0xFFFFFFFF
-            else:
-                counts[a] = cnt
+            for i in range(m):
+                # the arithmetic of _r2: (x_a - x_b) - shift, so the lists stay
+                # symmetric in (a, b) bit for bit
+                dx = (xa - cand[i, 0]) - cand[i, dim]
+                dy = (ya - cand[i, 1]) - cand[i, dim + 1]
+                r2 = dx * dx + dy * dy
+                if dim3:
+                    dz = (za - cand[i, 2]) - cand[i, dim + 2]
+                    r2 += dz * dz
+                # branch-free append into the cell's scratch row
+                row[cnt] = local[i]
+                cnt += np.int64(r2 < r2max)
+            pos = offsets[a]
+            for q in range(cnt):
+                nbr[pos + q] = row[q]
+
+
+@njit(cache=True)
+def _sort_cells_by_key(start, order, key):
+    """Order each cell's particles by key (insertion sort: a cell holds a few).
+    Only for speed: the stencil sorts of :func:`_cell_pass` then start from
+    sorted runs."""
+    for c in range(start.shape[0] - 1):
+        for i in range(start[c] + 1, start[c + 1]):
+            o = order[i]
+            kv = key[o]
+            j = i - 1
+            while j >= start[c] and key[order[j]] > kv:
+                order[j + 1] = order[j]
+                j -= 1
+            order[j + 1] = o
 
 
 def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
@@ -296,6 +360,7 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
         # a key and a local index share one int64 in the sort of each list
         raise ValueError("particle ids must lie in [0, 2^31)")
     dummy = np.empty(0, np.int32)
+    _sort_cells_by_key(start, order, key)
     xs = np.ascontiguousarray(x[order])
     ks = key[order]
     _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
