@@ -11,8 +11,9 @@ non-periodic axis (a slab holding its ghosts) the cells simply end.
 Particles are binned with a counting sort, so the cell list is two arrays:
 ``cell_start`` (ncell_total + 1) and ``cell_particles`` (particle indices
 grouped by cell). Neighbour lists are built for the owned particles
-``[0:n_owned]`` against all particles (ghosts included), in two passes over
-the cells (count, then fill) so that threads never write the same place.
+``[0:n_owned]`` against all particles (ghosts included), in two passes (count
+per cell, then fill per column of cells) so that threads never write the same
+place.
 """
 import numpy as np
 from numba import njit, prange
@@ -148,8 +149,9 @@ def _sort_keys(keys, n, tmp):
     """Sort keys[0:n] (unique int64) in place.
 
     Insertion sort for runs of 16, then a bottom-up merge (O(n log n)) through
-    the scratch array ``tmp``: 2D lists (~60) are nearly all insertion, 3D lists
-    (~170) would cost ~n^2/4 moves by insertion alone. No allocation.
+    the scratch array ``tmp``: a stencil layer in 2D (~30 keys) is nearly all
+    insertion, one in 3D (~160) would cost ~n^2/4 moves by insertion alone. No
+    allocation.
     """
     run = 16
     for r0 in range(0, n, run):
@@ -206,25 +208,13 @@ def _r2(xs, t, xa, ya, za, sx, sy, sz, dim3):
 
 
 @njit(parallel=True, cache=True)
-def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
-               fill, counts, offsets, nbr):
-    """One pass over the ``active`` cells (those holding owned particles; threads
-    take cells): for each owned particle of a cell, its candidates in the
-    (2 reach + 1)^dim cells around it. ``fill`` False counts them into
-    ``counts``; True writes them at ``offsets`` in the order of their keys
-    ``ks``. Working per cell finds the neighbour cells once per cell, not per
-    particle; ``xs``, ``ks`` are positions and keys in cell order (contiguous
-    reads in the inner loop).
-
-    The fill sorts the candidates of the whole stencil once per cell (about
-    five times fewer sorts than one per particle, each of a list about twice as
-    long) and then keeps, for each particle of the cell, those within reach in
-    that order, so every list comes out sorted without a sort of its own. A
-    fixed order (by global id) makes every sum independent of the cell layout,
-    the thread count and the rank count: serial and parallel runs agree bit for
-    bit. ``ks`` runs sorted per cell (:func:`_sort_cells_by_key`) make the
-    stencil's insertion-sort runs nearly ordered.
-    """
+def _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max,
+                counts):
+    """For each owned particle, the number of candidates within reach in the
+    (2 reach + 1)^dim cells around its own, into ``counts``. Threads take the
+    ``active`` cells (those holding owned particles); the neighbour cells are
+    found once per cell, not per particle; ``xs`` holds the positions in cell
+    order (contiguous reads in the inner loop)."""
     dim = xs.shape[1]
     dim3 = dim == 3
     nnc = (2 * reach + 1) ** dim
@@ -233,59 +223,6 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
         cells = np.empty(nnc, np.int64)
         shift = np.empty((nnc, dim))
         _neighbour_cells(c, shape, periodic, reach, length, cells, shift)
-        if not fill:
-            for s in range(start[c], start[c + 1]):
-                a = order[s]
-                if a >= n_owned:
-                    continue
-                xa = xs[s, 0]
-                ya = xs[s, 1]
-                za = xs[s, 2] if dim3 else 0.0
-                cnt = 0
-                for k in range(nnc):
-                    cc = cells[k]
-                    if cc < 0:
-                        continue
-                    sx = shift[k, 0]
-                    sy = shift[k, 1]
-                    sz = shift[k, 2] if dim3 else 0.0
-                    for t in range(start[cc], start[cc + 1]):
-                        cnt += np.int64(_r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max)
-                counts[a] = cnt
-            continue
-        m = 0
-        for k in range(nnc):
-            if cells[k] >= 0:
-                m += start[cells[k] + 1] - start[cells[k]]
-        # the stencil's candidates, their slots and stencil cells; key and place
-        # in one int64 (one array to sort)
-        kbuf = np.empty(m, np.int64)
-        kt = np.empty(m, np.int64)
-        slot = np.empty(m, np.int64)
-        cell_k = np.empty(m, np.int64)
-        i = 0
-        for k in range(nnc):
-            cc = cells[k]
-            if cc < 0:
-                continue
-            for t in range(start[cc], start[cc + 1]):
-                kbuf[i] = (ks[t] << 32) | i
-                slot[i] = t
-                cell_k[i] = k
-                i += 1
-        _sort_keys(kbuf, m, kt)
-        # in key order: position and periodic shift (contiguous for the filter below)
-        cand = np.empty((m, 2 * dim))
-        local = np.empty(m, np.int32)
-        for i in range(m):
-            g = kbuf[i] & 0xFFFFFFFF
-            t = slot[g]
-            k = cell_k[g]
-            for d in range(dim):
-                cand[i, d] = xs[t, d]
-                cand[i, dim + d] = shift[k, d]
-            local[i] = order[t]
-        row = np.empty(m, np.int32)
         for s in range(start[c], start[c + 1]):
             a = order[s]
             if a >= n_owned:
@@ -294,27 +231,219 @@ def _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, le
             ya = xs[s, 1]
             za = xs[s, 2] if dim3 else 0.0
             cnt = 0
+            for k in range(nnc):
+                cc = cells[k]
+                if cc < 0:
+                    continue
+                sx = shift[k, 0]
+                sy = shift[k, 1]
+                sz = shift[k, 2] if dim3 else 0.0
+                for t in range(start[cc], start[cc + 1]):
+                    cnt += np.int64(_r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max)
+            counts[a] = cnt
+
+
+@njit(cache=True)
+def _merge(src_a, na, src_b, nb, dst):
+    """Merge the sorted keys src_a[:na] and src_b[:nb] into dst[:na + nb]."""
+    i = 0
+    j = 0
+    o = 0
+    while i < na and j < nb:
+        if src_a[i] <= src_b[j]:
+            dst[o] = src_a[i]
+            i += 1
+        else:
+            dst[o] = src_b[j]
+            j += 1
+        o += 1
+    while i < na:
+        dst[o] = src_a[i]
+        i += 1
+        o += 1
+    while j < nb:
+        dst[o] = src_b[j]
+        j += 1
+        o += 1
+    return o
+
+
+@njit(parallel=True, cache=True)
+def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, length, r2max,
+               offsets, nbr):
+    """Write each owned particle's candidates at ``offsets`` in key order.
+
+    Threads take columns of cells along the last axis (``columns``: the flat
+    index of the column's first cell, for the columns holding owned
+    particles). Down a column the stencil's candidates are kept sorted by key
+    in a sliding window: a step to the next cell drops the stencil's trailing
+    layer of (2 reach + 1)^(dim-1) cells and merges in the sorted leading one,
+    so a cell costs a sort of one layer instead of the whole stencil. For each
+    owned particle of a cell the window is then filtered by distance in that
+    order, so every list comes out sorted without a sort of its own. A fixed
+    order (by global id) makes every sum independent of the cell layout, the
+    thread count and the rank count: serial and parallel runs agree bit for
+    bit. The separation is :func:`_r2`'s, with the periodic shifts of
+    :func:`_neighbour_cells`, so the lists are those :func:`_count_pass` counts.
+    """
+    dim = xs.shape[1]
+    dim3 = dim == 3
+    side = 2 * reach + 1
+    n_tr = side ** (dim - 1)            # transverse cells of one stencil layer
+    nz = shape[dim - 1]
+    lz = length[dim - 1]
+    pz = periodic[dim - 1]
+    occupancy = 0
+    for c in range(start.shape[0] - 1):
+        occupancy = max(occupancy, start[c + 1] - start[c])
+    layer_cap = n_tr * occupancy
+    window_cap = side * layer_cap
+    r2_box = r2max * (1.0 + 1e-6) + 1e-12 * (length.max() ** 2)
+    for j in prange(columns.shape[0]):
+        col = columns[j]                # flat index of the column's cell z = 0
+        # the transverse cells: their column's flat base index and shifts
+        tr_base = np.empty(n_tr, np.int64)
+        tr_shift = np.zeros((n_tr, dim))
+        rem = col // nz
+        coord = np.empty(dim, np.int64)
+        for d in range(dim - 2, -1, -1):
+            coord[d] = rem % shape[d]
+            rem //= shape[d]
+        for t in range(n_tr):
+            rest = t
+            f = 0
+            ok = True
+            for d in range(dim - 2, -1, -1):
+                off = rest % side - reach
+                rest //= side
+                c = coord[d] + off
+                if c < 0 or c >= shape[d]:
+                    if periodic[d]:
+                        tr_shift[t, d] = -length[d] if c < 0 else length[d]
+                        c %= shape[d]
+                    else:
+                        ok = False
+                f += c * _stride(shape, d)
+            tr_base[t] = f if ok else -1
+        # the window's entries (slot, transverse cell, layer) in a ring of
+        # side + 1 layers: a layer's entries are free once it has been dropped
+        n_ent = (side + 1) * layer_cap
+        e_slot = np.empty(n_ent, np.int64)
+        e_tr = np.empty(n_ent, np.int64)
+        e_layer = np.empty(n_ent, np.int64)
+        window = np.empty(window_cap, np.int64)     # key << 32 | entry, sorted
+        spare = np.empty(window_cap, np.int64)
+        layer = np.empty(layer_cap, np.int64)
+        tmp = np.empty(layer_cap, np.int64)
+        cand = np.empty((window_cap, 2 * dim))
+        local = np.empty(window_cap, np.int32)
+        row = np.empty(window_cap, np.int32)
+        box_lo = np.empty(dim)
+        box_hi = np.empty(dim)
+        m = 0
+        for u in range(-reach, nz + reach):
+            # the window holds layers u - 2 reach .. u; it serves cell z = u - reach
+            drop = u - side
+            if drop >= -reach:
+                w = 0
+                for i in range(m):
+                    e = window[i] & 0xFFFFFFFF
+                    window[w] = window[i]
+                    w += np.int64(e_layer[e] != drop)
+                m = w
+            if u >= -reach:
+                zc = u
+                ok = True
+                if zc < 0 or zc >= nz:
+                    if pz:
+                        zc %= nz
+                    else:
+                        ok = False
+                nl = 0
+                ring = ((u + reach) % (side + 1)) * layer_cap
+                if ok:
+                    for t in range(n_tr):
+                        if tr_base[t] < 0:
+                            continue
+                        cc = tr_base[t] + zc
+                        for s in range(start[cc], start[cc + 1]):
+                            e = ring + nl
+                            e_slot[e] = s
+                            e_tr[e] = t
+                            e_layer[e] = u
+                            layer[nl] = (ks[s] << 32) | e
+                            nl += 1
+                if nl:
+                    _sort_keys(layer, nl, tmp)
+                    m = _merge(window, m, layer, nl, spare)
+                    window, spare = spare, window
+            z = u - reach
+            if z < 0 or z >= nz:
+                continue
+            c = col + z
+            # the box of the cell's owned particles; none: nothing to write
+            n_own = 0
+            for d in range(dim):
+                box_lo[d] = np.inf
+                box_hi[d] = -np.inf
+            for s in range(start[c], start[c + 1]):
+                if order[s] < n_owned:
+                    n_own += 1
+                    for d in range(dim):
+                        box_lo[d] = min(box_lo[d], xs[s, d])
+                        box_hi[d] = max(box_hi[d], xs[s, d])
+            if n_own == 0:
+                continue
+            # in key order: the candidates within reach of the box (a superset of
+            # those within reach of a particle: the margin covers rounding), with
+            # their positions and periodic shifts, contiguous for the filter
+            mc = 0
             for i in range(m):
-                # the arithmetic of _r2: (x_a - x_b) - shift, so the lists stay
-                # symmetric in (a, b) bit for bit
-                dx = (xa - cand[i, 0]) - cand[i, dim]
-                dy = (ya - cand[i, 1]) - cand[i, dim + 1]
-                r2 = dx * dx + dy * dy
-                if dim3:
-                    dz = (za - cand[i, 2]) - cand[i, dim + 2]
-                    r2 += dz * dz
-                # branch-free append into the cell's scratch row
-                row[cnt] = local[i]
-                cnt += np.int64(r2 < r2max)
-            pos = offsets[a]
-            for q in range(cnt):
-                nbr[pos + q] = row[q]
+                e = window[i] & 0xFFFFFFFF
+                t = e_tr[e]
+                sl = e_slot[e]
+                ul = e_layer[e]
+                gap2 = 0.0
+                for d in range(dim):
+                    sh = tr_shift[t, d]
+                    if d == dim - 1:
+                        sh = (-lz if ul < 0 else lz) if (ul < 0 or ul >= nz) else 0.0
+                    cand[mc, d] = xs[sl, d]
+                    cand[mc, dim + d] = sh
+                    q = xs[sl, d] + sh
+                    g = max(box_lo[d] - q, q - box_hi[d], 0.0)
+                    gap2 += g * g
+                local[mc] = order[sl]
+                mc += np.int64(gap2 < r2_box)
+            for s in range(start[c], start[c + 1]):
+                a = order[s]
+                if a >= n_owned:
+                    continue
+                xa = xs[s, 0]
+                ya = xs[s, 1]
+                za = xs[s, 2] if dim3 else 0.0
+                cnt = 0
+                for i in range(mc):
+                    # the arithmetic of _r2: (x_a - x_b) - shift, so the lists
+                    # stay symmetric in (a, b) bit for bit
+                    dx = (xa - cand[i, 0]) - cand[i, dim]
+                    dy = (ya - cand[i, 1]) - cand[i, dim + 1]
+                    r2 = dx * dx + dy * dy
+                    if dim3:
+                        dz = (za - cand[i, 2]) - cand[i, dim + 2]
+                        r2 += dz * dz
+                    # branch-free append into the scratch row
+                    row[cnt] = local[i]
+                    cnt += np.int64(r2 < r2max)
+                pos = offsets[a]
+                for q in range(cnt):
+                    nbr[pos + q] = row[q]
 
 
 @njit(cache=True)
 def _sort_cells_by_key(start, order, key):
     """Order each cell's particles by key (insertion sort: a cell holds a few).
-    Only for speed: the stencil sorts of :func:`_cell_pass` then start from
+    Only for speed: the layer sorts of :func:`_fill_pass` then start from
     sorted runs."""
     for c in range(start.shape[0] - 1):
         for i in range(start[c] + 1, start[c + 1]):
@@ -359,16 +488,15 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     if len(key) and (key.min() < 0 or key.max() >= 2 ** 31):
         # a key and a local index share one int64 in the sort of each list
         raise ValueError("particle ids must lie in [0, 2^31)")
-    dummy = np.empty(0, np.int32)
     _sort_cells_by_key(start, order, key)
     xs = np.ascontiguousarray(x[order])
     ks = key[order]
-    _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
-               False, counts, offsets, dummy)
+    _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max, counts)
     np.cumsum(counts, out=offsets[1:])
     nbr = np.empty(offsets[-1], np.int32)
-    _cell_pass(xs, ks, n_owned, start, order, active, shape, periodic, reach, length, r2max,
-               True, counts, offsets, nbr)
+    columns = np.unique(active - active % shape[-1])
+    _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, length, r2max,
+               offsets, nbr)
     return offsets, nbr
 
 

@@ -77,3 +77,23 @@ def test_cell_culling_keeps_pairs_of_particles_clamped_into_the_grid(dim):
     ref = brute_force_neighbours(x, n, length, periodic, support)
     for a in range(n):
         assert np.array_equal(nbr[off[a]:off[a + 1]], ref[a]), a
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_lists_in_a_box_of_five_cells_along_the_column_axis(dim):
+    """The fill slides a window of five cell layers down each column of cells
+    along the last axis; with only five cells there the window wraps around the
+    periodic axis at every step. Ids in random order."""
+    rng = np.random.default_rng(5 + dim)
+    n = 1500 if dim == 2 else 3000
+    support = 0.2
+    length = np.array([1.1] * (dim - 1) + [5 * support / 2 * 1.02])   # five cells along the last axis
+    periodic = (False,) + (True,) * (dim - 1)
+    x = rng.random((n, dim)) * length
+    ids = rng.permutation(n)
+    n_owned = n - 150
+    off, nbr = build_neighbour_list(x, n_owned, np.zeros(dim), length, periodic, support, ids=ids)
+    ref = brute_force_neighbours(x, n_owned, length, periodic, support)
+    for a in range(n_owned):
+        want = ref[a][np.argsort(ids[ref[a]], kind="stable")]
+        assert np.array_equal(nbr[off[a]:off[a + 1]], want), a
