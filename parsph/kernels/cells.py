@@ -145,6 +145,31 @@ def _stride(shape, d):
 
 
 @njit(cache=True)
+def _merge(src_a, na, src_b, nb, dst):
+    """Merge the sorted keys src_a[:na] and src_b[:nb] into dst[:na + nb]."""
+    i = 0
+    j = 0
+    o = 0
+    while i < na and j < nb:
+        if src_a[i] <= src_b[j]:
+            dst[o] = src_a[i]
+            i += 1
+        else:
+            dst[o] = src_b[j]
+            j += 1
+        o += 1
+    while i < na:
+        dst[o] = src_a[i]
+        i += 1
+        o += 1
+    while j < nb:
+        dst[o] = src_b[j]
+        j += 1
+        o += 1
+    return o
+
+
+@njit(cache=True)
 def _sort_keys(keys, n, tmp):
     """Sort keys[0:n] (unique int64) in place.
 
@@ -169,23 +194,7 @@ def _sort_keys(keys, n, tmp):
         for r0 in range(0, n, 2 * width):
             mid = min(r0 + width, n)
             r1 = min(r0 + 2 * width, n)
-            i, j, o = r0, mid, r0
-            while i < mid and j < r1:
-                if src[i] <= src[j]:
-                    dst[o] = src[i]
-                    i += 1
-                else:
-                    dst[o] = src[j]
-                    j += 1
-                o += 1
-            while i < mid:
-                dst[o] = src[i]
-                i += 1
-                o += 1
-            while j < r1:
-                dst[o] = src[j]
-                j += 1
-                o += 1
+            _merge(src[r0:mid], mid - r0, src[mid:r1], r1 - mid, dst[r0:r1])
         src, dst = dst, src
         width *= 2
     if src is not keys:
@@ -243,31 +252,6 @@ def _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, lengt
             counts[a] = cnt
 
 
-@njit(cache=True)
-def _merge(src_a, na, src_b, nb, dst):
-    """Merge the sorted keys src_a[:na] and src_b[:nb] into dst[:na + nb]."""
-    i = 0
-    j = 0
-    o = 0
-    while i < na and j < nb:
-        if src_a[i] <= src_b[j]:
-            dst[o] = src_a[i]
-            i += 1
-        else:
-            dst[o] = src_b[j]
-            j += 1
-        o += 1
-    while i < na:
-        dst[o] = src_a[i]
-        i += 1
-        o += 1
-    while j < nb:
-        dst[o] = src_b[j]
-        j += 1
-        o += 1
-    return o
-
-
 @njit(parallel=True, cache=True)
 def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, length, r2max,
                offsets, nbr):
@@ -301,35 +285,19 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
     r2_box = r2max * (1.0 + 1e-6) + 1e-12 * (length.max() ** 2)
     for j in prange(columns.shape[0]):
         col = columns[j]                # flat index of the column's cell z = 0
-        # the transverse cells: their column's flat base index and shifts
-        tr_base = np.empty(n_tr, np.int64)
-        tr_shift = np.zeros((n_tr, dim))
-        rem = col // nz
-        coord = np.empty(dim, np.int64)
-        for d in range(dim - 2, -1, -1):
-            coord[d] = rem % shape[d]
-            rem //= shape[d]
-        for t in range(n_tr):
-            rest = t
-            f = 0
-            ok = True
-            for d in range(dim - 2, -1, -1):
-                off = rest % side - reach
-                rest //= side
-                c = coord[d] + off
-                if c < 0 or c >= shape[d]:
-                    if periodic[d]:
-                        tr_shift[t, d] = -length[d] if c < 0 else length[d]
-                        c %= shape[d]
-                    else:
-                        ok = False
-                f += c * _stride(shape, d)
-            tr_base[t] = f if ok else -1
-        # the window's entries (slot, transverse cell, layer) in a ring of
+        # the transverse cells: the stencil of the column's cell z = 0 at
+        # last-axis offset 0 (the last axis varies fastest in the stencil), with
+        # their flat index at z = 0 (-1 outside) and periodic shifts
+        cells = np.empty(side ** dim, np.int64)
+        shift = np.empty((side ** dim, dim))
+        _neighbour_cells(col, shape, periodic, reach, length, cells, shift)
+        tr_base = cells[reach::side]
+        tr_shift = shift[reach::side]
+        # the window's entries (slot, periodic shift, layer) in a ring of
         # side + 1 layers: a layer's entries are free once it has been dropped
         n_ent = (side + 1) * layer_cap
         e_slot = np.empty(n_ent, np.int64)
-        e_tr = np.empty(n_ent, np.int64)
+        e_shift = np.empty((n_ent, dim))
         e_layer = np.empty(n_ent, np.int64)
         window = np.empty(window_cap, np.int64)     # key << 32 | entry, sorted
         spare = np.empty(window_cap, np.int64)
@@ -351,32 +319,36 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
                     window[w] = window[i]
                     w += np.int64(e_layer[e] != drop)
                 m = w
-            if u >= -reach:
-                zc = u
-                ok = True
-                if zc < 0 or zc >= nz:
-                    if pz:
-                        zc %= nz
-                    else:
-                        ok = False
-                nl = 0
-                ring = ((u + reach) % (side + 1)) * layer_cap
-                if ok:
-                    for t in range(n_tr):
-                        if tr_base[t] < 0:
-                            continue
-                        cc = tr_base[t] + zc
-                        for s in range(start[cc], start[cc + 1]):
-                            e = ring + nl
-                            e_slot[e] = s
-                            e_tr[e] = t
-                            e_layer[e] = u
-                            layer[nl] = (ks[s] << 32) | e
-                            nl += 1
-                if nl:
-                    _sort_keys(layer, nl, tmp)
-                    m = _merge(window, m, layer, nl, spare)
-                    window, spare = spare, window
+            # layer u enters: wrapped (with its shift) or, off a closed axis, empty
+            zc = u
+            sz = 0.0
+            ok = True
+            if zc < 0 or zc >= nz:
+                if pz:
+                    sz = -lz if zc < 0 else lz
+                    zc %= nz
+                else:
+                    ok = False
+            nl = 0
+            ring = ((u + reach) % (side + 1)) * layer_cap
+            if ok:
+                for t in range(n_tr):
+                    if tr_base[t] < 0:
+                        continue
+                    cc = tr_base[t] + zc
+                    for s in range(start[cc], start[cc + 1]):
+                        e = ring + nl
+                        e_slot[e] = s
+                        for d in range(dim - 1):
+                            e_shift[e, d] = tr_shift[t, d]
+                        e_shift[e, dim - 1] = sz
+                        e_layer[e] = u
+                        layer[nl] = (ks[s] << 32) | e
+                        nl += 1
+            if nl:
+                _sort_keys(layer, nl, tmp)
+                m = _merge(window, m, layer, nl, spare)
+                window, spare = spare, window
             z = u - reach
             if z < 0 or z >= nz:
                 continue
@@ -400,14 +372,10 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
             mc = 0
             for i in range(m):
                 e = window[i] & 0xFFFFFFFF
-                t = e_tr[e]
                 sl = e_slot[e]
-                ul = e_layer[e]
                 gap2 = 0.0
                 for d in range(dim):
-                    sh = tr_shift[t, d]
-                    if d == dim - 1:
-                        sh = (-lz if ul < 0 else lz) if (ul < 0 or ul >= nz) else 0.0
+                    sh = e_shift[e, d]
                     cand[mc, d] = xs[sl, d]
                     cand[mc, dim + d] = sh
                     q = xs[sl, d] + sh
