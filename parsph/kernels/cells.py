@@ -424,6 +424,39 @@ def _sort_cells_by_key(start, order, key):
             order[j + 1] = o
 
 
+def _outside(x, lo, length, periodic):
+    """Periodic axes along which some particle lies outside [lo, lo + length)."""
+    return [d for d in range(len(length)) if periodic[d] and len(x)
+            and (x[:, d].min() < lo[d] or x[:, d].max() >= lo[d] + length[d])]
+
+
+def _folded(x, lo, length, periodic):
+    """``x``, or a copy folded into the box along the periodic axes where some
+    particle has left it (between builds, or at a restart's first build, which
+    does not wrap). Binned unfolded, such a particle is clamped into the edge
+    cell and its stencil misses the candidates within its excursion of the far
+    edge of the search radius."""
+    axes = _outside(x, lo, length, periodic)
+    if not axes:
+        return x
+    x = x.copy()
+    _fold_into_box(x, lo, length, periodic, axes)
+    return x
+
+
+def _fold_into_box(x, lo, length, periodic, axes=None):
+    """Fold ``x`` in place into [lo, lo + length) along the periodic axes;
+    only the particles outside move, so the others keep their bits."""
+    for d in _outside(x, lo, length, periodic) if axes is None else axes:
+        col = x[:, d]
+        out = (col < lo[d]) | (col >= lo[d] + length[d])
+        v = col[out]
+        v -= np.floor((v - lo[d]) / length[d]) * length[d]
+        v[v >= lo[d] + length[d]] -= length[d]     # rounding can land on the far face
+        v[v < lo[d]] += length[d]
+        col[out] = v
+
+
 def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     """Neighbour list (CSR) of owned particles: all b with |r_ab| < support.
 
@@ -444,7 +477,8 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     reach = REACH
     shape = grid_shape(length, support, periodic, reach)
     edge = length / shape
-    cell_of, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
+    cell_of, start, order = bin_particles(_folded(x, np.asarray(lo, float), length, periodic),
+                                          np.asarray(lo, float), edge, shape)
     # the threads share out only the cells that hold owned particles: a slab's
     # ghost-only layers at its two faces would otherwise fall to the first and
     # the last thread, which find nothing to do there
@@ -458,6 +492,7 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
         raise ValueError("particle ids must lie in [0, 2^31)")
     _sort_cells_by_key(start, order, key)
     xs = np.ascontiguousarray(x[order])
+    _fold_into_box(xs, np.asarray(lo, float), length, periodic)
     ks = key[order]
     _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max, counts)
     np.cumsum(counts, out=offsets[1:])

@@ -97,3 +97,25 @@ def test_lists_in_a_box_of_five_cells_along_the_column_axis(dim):
     for a in range(n_owned):
         want = ref[a][np.argsort(ids[ref[a]], kind="stable")]
         assert np.array_equal(nbr[off[a]:off[a + 1]], want), a
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_particles_outside_the_box_along_a_periodic_axis(dim):
+    """Between builds, and at a restart's first build (which does not wrap),
+    particles may lie a little outside the box along a periodic axis; their
+    lists must still hold every candidate within the search radius."""
+    rng = np.random.default_rng(17 + dim)
+    n = 1500 if dim == 2 else 3000
+    support = 0.12
+    length = np.array([1.0] * dim)
+    periodic = (True,) * dim
+    x = rng.random((n, dim)) * length
+    k = n // 10
+    x[:k, -1] = -0.4 * support * rng.random(k)                  # below the box
+    x[k:2 * k, 0] = length[0] + 0.4 * support * rng.random(k)   # above it
+    ids = rng.permutation(n)
+    off, nbr = build_neighbour_list(x, n, np.zeros(dim), length, periodic, support, ids=ids)
+    ref = brute_force_neighbours(x, n, length, periodic, support)
+    for a in range(n):
+        want = ref[a][np.argsort(ids[ref[a]], kind="stable")]
+        assert np.array_equal(nbr[off[a]:off[a + 1]], want), a
