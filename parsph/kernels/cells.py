@@ -444,10 +444,10 @@ def _folded(x, lo, length, periodic):
     return x
 
 
-def _fold_into_box(x, lo, length, periodic, axes=None):
-    """Fold ``x`` in place into [lo, lo + length) along the periodic axes;
-    only the particles outside move, so the others keep their bits."""
-    for d in _outside(x, lo, length, periodic) if axes is None else axes:
+def _fold_into_box(x, lo, length, periodic, axes):
+    """Fold ``x`` in place into [lo, lo + length) along ``axes``; only the
+    particles outside move, so the others keep their bits."""
+    for d in axes:
         col = x[:, d]
         out = (col < lo[d]) | (col >= lo[d] + length[d])
         v = col[out]
@@ -477,8 +477,10 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     reach = REACH
     shape = grid_shape(length, support, periodic, reach)
     edge = length / shape
-    cell_of, start, order = bin_particles(_folded(x, np.asarray(lo, float), length, periodic),
-                                          np.asarray(lo, float), edge, shape)
+    # binned and gathered folded, so the cell a particle sits in and the
+    # position its candidates are measured from agree
+    x = _folded(x, np.asarray(lo, float), length, periodic)
+    cell_of, start, order = bin_particles(x, np.asarray(lo, float), edge, shape)
     # the threads share out only the cells that hold owned particles: a slab's
     # ghost-only layers at its two faces would otherwise fall to the first and
     # the last thread, which find nothing to do there
@@ -492,7 +494,6 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
         raise ValueError("particle ids must lie in [0, 2^31)")
     _sort_cells_by_key(start, order, key)
     xs = np.ascontiguousarray(x[order])
-    _fold_into_box(xs, np.asarray(lo, float), length, periodic)
     ks = key[order]
     _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max, counts)
     np.cumsum(counts, out=offsets[1:])
