@@ -62,3 +62,20 @@ def test_readme_links_exist():
     for path in ("docs/method.md", "docs/validation.md", "docs/performance.md", "CHANGELOG.md"):
         assert f"({path})" in text, f"README.md does not link {path}"
         assert os.path.isfile(os.path.join(ROOT, path)), f"{path} is missing"
+
+
+def test_no_document_repeats_a_passage():
+    # a botched edit once inserted a second copy of a whole file; a repeated
+    # run of 12 non-blank lines is that, not a table row or a command
+    paths = [README, os.path.join(ROOT, "CHANGELOG.md")] + [
+        os.path.join(ROOT, "docs", f) for f in sorted(os.listdir(os.path.join(ROOT, "docs")))
+        if f.endswith(".md")]
+    for path in paths:
+        with open(path) as fh:
+            lines = [ln for ln in fh.read().split("\n") if ln.strip()]
+        seen = {}
+        for i in range(len(lines) - 12):
+            block = "\n".join(lines[i:i + 12])
+            assert block not in seen, (
+                f"{os.path.relpath(path, ROOT)}: lines from {lines[i][:60]!r} repeat an earlier passage")
+            seen[block] = i
