@@ -183,13 +183,43 @@ def _post(args):
             print(f"parsph: error: run directory {args.run_dir!r} not found", file=sys.stderr)
         return 2
     try:
-        post_run(args.run_dir, reader=SnapshotReader(comm if comm.Get_size() > 1 else None),
-                 compare=args.compare, grid_refine=args.grid_refine)
+        results = post_run(args.run_dir, reader=SnapshotReader(comm if comm.Get_size() > 1 else None),
+                           compare=args.compare, grid_refine=args.grid_refine)
     except FileNotFoundError as exc:
         if comm.Get_rank() == 0:
             print(f"parsph: error: {exc}", file=sys.stderr)
         return 2
+    for line in _post_lines(results or {}):
+        print(line)
     return 0
+
+
+def _post_lines(results):
+    """What ``post`` says of a column's break-up (the rest is in summary.json)."""
+    if "breakup_time_plus" not in results:
+        return []
+    tb = results["breakup_time_plus"]
+    out = [f"break-up t+ {tb:.3f}" if tb is not None else "break-up: none in the snapshots"]
+    scale = results.get("ligament_at_particle_scale") or {}
+    if scale.get("t_plus") is not None:
+        out.append(f"ligament at the particle spacing (dr = {scale['dr_over_r0']:.3g} r0) "
+                   f"from t+ {scale['t_plus']:.3f}")
+    if scale.get("breakup_resolved") is False:
+        how = []
+        if scale.get("breakup_after_plus") is not None:
+            how.append(f"the pinch took {scale['breakup_after_plus']:.2f} t+ after it, "
+                       f"a continuum thread {scale['continuum_remainder_plus']:.2f}")
+        else:
+            how.append("the thread stayed unbroken at that scale longer than a continuum "
+                       f"thread takes to pinch ({scale['continuum_remainder_plus']:.2f} t+)")
+        if scale.get("rethickened_plus"):
+            how.append("it grew back above dr at t+ " + ", ".join(f"{v:.2f}" for v in scale["rethickened_plus"]))
+        if scale.get("reconnected_plus"):
+            how.append("it spanned the box again at t+ " + ", ".join(f"{v:.2f}" for v in scale["reconnected_plus"]))
+        out.append("warning: the break-up is not resolved: " + "; ".join(how)
+                   + ". Below one particle spacing the pinch is set by a few particles, "
+                   "not by the flow; a finer L/h resolves it (docs/validation.md)")
+    return out
 
 
 def _study(args):

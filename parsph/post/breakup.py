@@ -10,6 +10,10 @@
 * 3D: DS2005's definition, the first time the thinnest ligament's radius
   (equivalent radius of the c >= 0.5 area of the thinnest x-slice) reaches
   0.05 r0, and separately the first time c on the axis drops below 0.5.
+* 3D, below the particle scale: the time the ligament reaches one particle
+  spacing, and whether the pinch after it is resolved (it follows as fast as
+  a continuum thread of that radius would pinch, with no stall and no
+  reconnection): :func:`thread_at_particle_scale`.
 * Disturbance growth, eq. 3.6: (r_max(t) - r0) / r0 with r_max the largest
   distance from the axis of a cell with c >= 0.5.
 
@@ -153,3 +157,93 @@ def first_crossing(times, values, level):
             t0, t1, v0, v1 = times[k - 1], times[k], values[k - 1], values[k]
             return float(t0 + (t1 - t0) * (v0 - level) / (v0 - v1))
     return None
+
+
+def pinch_remainder(radius_over_r0, ohnesorge):
+    """Time (t+) a continuum thread of radius ``radius_over_r0`` needs to pinch.
+
+    The slower of the two similarity laws of capillary pinch-off: inviscid,
+    h_min = 0.717 (sigma / rho)^(1/3) tau^(2/3) (Day, Hinch & Lister 1998,
+    Phys. Rev. Lett. 80, 704), and viscous, h_min = 0.0304 sigma tau / mu
+    (Eggers 1993, Phys. Rev. Lett. 71, 3458). In t+ = t / t_c with
+    t_c = sqrt(rho r0^3 / sigma) they read tau = (h / 0.717 r0)^(3/2) and
+    tau = Oh (h / r0) / 0.0304, Oh = mu / sqrt(rho sigma r0).
+    """
+    inviscid = (radius_over_r0 / 0.717) ** 1.5
+    viscous = ohnesorge * radius_over_r0 / 0.0304
+    return float(max(inviscid, viscous))
+
+
+def thread_at_particle_scale(times, radius, particle_scale, criterion, remainder=None, spacing=0.0):
+    """When the thinnest ligament reaches the particle spacing, and what it does
+    below it.
+
+    A thread of radius ``particle_scale`` (the lattice spacing dr) is a chain
+    a few particles across, thinner than the kernel's support: the colour no
+    longer resolves its shape, nor the CSF its curvature, and what happens
+    next is set by the motion of those few particles rather than by the
+    capillary flow. The time it reaches that scale is a resolved quantity;
+    the pinch after it is resolved only if it follows as fast as a continuum
+    thread of that radius would pinch (``remainder``, :func:`pinch_remainder`)
+    and the thread neither grows back above the particle scale nor spans the
+    box again after the break-up.
+
+    Parameters
+    ----------
+    times, radius : array_like
+        Snapshot times and the ligament radius at each (the radius in the
+        units of the next two arguments).
+    particle_scale : float
+        The particle spacing dr.
+    criterion : float
+        The break-up radius (DS2005: 0.05 r0).
+    remainder : float, optional
+        The continuum time from ``particle_scale`` to the pinch (t+).
+    spacing : float
+        The snapshot spacing: the crossing times' resolution.
+
+    Returns
+    -------
+    dict
+        ``t_plus``: the first time the radius falls to ``particle_scale``
+        (None if never); ``breakup_after_plus``: the time from then to the first
+        fall to ``criterion`` (None without break-up); ``rethickened_plus``: the
+        times between the two at which the radius grew back above
+        ``particle_scale`` (a thread that stalled instead of pinching);
+        ``reconnected_plus``: the times after the break-up at which a ligament
+        wider than ``criterion`` spans the box again; ``continuum_remainder_plus``:
+        ``remainder``; ``breakup_resolved``: the break-up followed within
+        ``remainder + spacing`` with neither; False too for a thread unbroken
+        at the particle scale for longer than that; None where it cannot
+        tell yet or without ``remainder``.
+    """
+    times = np.asarray(times, float)
+    radius = np.asarray(radius, float)
+    t_ps = first_crossing(times, radius, particle_scale)
+    t_b = first_crossing(times, radius, criterion)
+    rethick, reconnect = [], []
+    if t_ps is not None:
+        k = int(np.argmax(radius <= particle_scale))      # the first sample at or below
+        below = True
+        for j in range(k, len(times)):
+            if radius[j] <= criterion:
+                break
+            if below and radius[j] > particle_scale:
+                rethick.append(float(times[j]))
+            below = radius[j] <= particle_scale
+    if t_b is not None:
+        k = int(np.argmax(radius <= criterion))
+        broken = True
+        for j in range(k, len(times)):
+            if broken and radius[j] > criterion:
+                reconnect.append(float(times[j]))
+            broken = radius[j] <= criterion
+    after = (t_b - t_ps) if (t_b is not None and t_ps is not None) else None
+    resolved = None
+    if after is not None and remainder is not None:
+        resolved = bool(after <= remainder + spacing and not rethick and not reconnect)
+    elif t_ps is not None and remainder is not None and times[-1] - t_ps > remainder + spacing:
+        resolved = False        # at the particle scale for longer than a pinch takes, unbroken
+    return {"t_plus": t_ps, "breakup_after_plus": after,
+            "rethickened_plus": rethick, "reconnected_plus": reconnect,
+            "continuum_remainder_plus": remainder, "breakup_resolved": resolved}

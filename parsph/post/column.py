@@ -72,6 +72,15 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None, grid_re
         tb = breakup.first_crossing(t, lig_sub, 0.05 * r0)
         out["breakup_time_plus_cells"] = breakup.first_crossing(t, lig, 0.05 * r0)
         out["breakup_time_plus_axis"] = breakup.first_crossing(t, axis, 0.5)
+        # below one particle spacing the pinch is a few particles' motion, not
+        # the capillary flow: say when the thread got there and what it did next
+        ohnesorge = d["mu_l"] / np.sqrt(d["rho_l"] * d["sigma"] * r0)
+        spacing = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+        scale = breakup.thread_at_particle_scale(
+            t, lig_sub / r0, d["dr"] / r0, 0.05,
+            remainder=breakup.pinch_remainder(d["dr"] / r0, ohnesorge), spacing=spacing)
+        scale["dr_over_r0"] = d["dr"] / r0
+        out["ligament_at_particle_scale"] = scale
     # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
     out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)
     out["breakup_time_plus"] = tb

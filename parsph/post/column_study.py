@@ -67,6 +67,7 @@ class ColumnStudy:
             r["breakup_time_resolution_plus"] = s.get("breakup_time_resolution_plus")
             if report["dim"] == 3:
                 r["breakup_time_plus_axis"] = s.get("breakup_time_plus_axis")
+                r["ligament_at_particle_scale"] = s.get("ligament_at_particle_scale") or {}
             r["droplets_radius_over_r0"] = [d["radius_over_r0"] for d in s.get("droplets", [])]
             r["breakup_time_plus_axis_anywhere"] = s.get("breakup_time_plus_axis_anywhere")
             neck = s.get("min_neck_over_r0") or {}
@@ -116,11 +117,22 @@ class ColumnStudy:
                 fmt(r.get("breakup_time_plus_axis_anywhere"), ".3f"),
                 fmt(r.get("particle_pinch_time_plus"), ".3f"),
                 ", ".join(f"{x:.2f}" for x in r["droplets_radius_over_r0"]) or "-"])
+            if rep["dim"] == 3:
+                scale = r.get("ligament_at_particle_scale") or {}
+                ok = scale.get("breakup_resolved")
+                rows[-1] += [fmt(scale.get("t_plus"), ".2f"),
+                             "-" if ok is None else ("yes" if ok else "no")]
+        if rep["dim"] == 3:
+            head = head + ["ligament at dr t+", "pinch resolved"]
         crit = ("the colour on the axis at the neck reaching 0.5" if rep["dim"] == 2 else
                 "the sub-cell ligament radius reaching 0.05 r0 (DS2005)")
         foot = [f"Break-up t+: {crit} (post/breakup.py); "
                 "'axis anywhere': the colour anywhere on the axis reaching 0.5 (the paper's literal "
-                "criterion); 'particle pinch': no liquid particle across the neck (stats.csv).",
+                "criterion); 'particle pinch': no liquid particle across the neck (stats.csv)."
+                + ("" if rep["dim"] == 2 else
+                   " 'Ligament at dr': the ligament reaches one particle spacing; 'pinch resolved': "
+                   "the 0.05 r0 crossing followed as fast as a continuum thread of radius dr "
+                   "pinches, with no stall and no reconnection (post/breakup.py)."),
                 f"Break-up reference t+ = {fmt(rep['breakup_reference_plus'], '.3f')}: "
                 f"{rep['breakup_reference_method']}.",
                 f"Growth error: RMS against the {rep['growth_reference']}."]

@@ -178,6 +178,11 @@ output: {{dir: {tmp_path}/run}}
         assert r.returncode == 0, r.stderr[-2000:]
         got[n] = json.loads((tmp_path / "run" / "summary.json").read_text())
         assert got[n]["post_grid_cell_over_dr"] == 1.0 / n
+        # two steps in: no break-up, the thread far above the particle scale (dr = r0 / 3.6)
+        assert "break-up: none in the snapshots" in r.stdout
+        scale = got[n]["ligament_at_particle_scale"]
+        assert scale["dr_over_r0"] == pytest.approx(1 / 3.6) and scale["t_plus"] is None
+        assert scale["breakup_resolved"] is None
     precision = got[1]["ligament_radius_over_r0"]["precision_over_r0"]
     lig = [g["ligament_radius_over_r0"]["value"][0] for g in (got[1], got[2])]
     growth = [g["disturbance_growth"]["value"][0] for g in (got[1], got[2])]

@@ -136,3 +136,27 @@ def test_rayleigh_plateau_study_report_through_the_scene_hook(tmp_path):
     assert "| 128 | 65536 |" in table and "1.300 ± 0.05" in table and "Paper: t+ = " in table
     for fig in ("error_vs_runtime.png", "breakup_vs_resolution.png", "growth_all.png"):
         assert (tmp_path / fig).stat().st_size > 0
+
+
+def test_3d_study_table_says_whether_each_pinch_is_resolved(tmp_path):
+    """3D rows carry the time the ligament reaches dr and post's verdict on the
+    pinch below it (post/breakup.py thread_at_particle_scale)."""
+    from parsph.post.study_report import write_report
+
+    cases = []
+    verdicts = [{"t_plus": 2.27, "breakup_resolved": True}, {"t_plus": 3.58, "breakup_resolved": False}]
+    for k, (eps, tb) in enumerate([(0.0, 2.47), (0.5, 4.54)]):
+        run_dir = tmp_path / f"epsilon_{eps}"
+        run_dir.mkdir()
+        (run_dir / "summary.json").write_text(json.dumps({
+            "n_particles": 46656, "n_ranks": 2, "steps": 5000, "wall_seconds": 600.0,
+            "particle_steps_per_second": 3e5, "breakup_time_plus": tb, "breakup_time_resolution_plus": 0.1,
+            "breakup_time_plus_axis": tb, "droplets": [{"radius_over_r0": 1.9}],
+            "ligament_at_particle_scale": verdicts[k],
+            "disturbance_growth": {"t_plus": [0.0, 1.0, 2.0], "value": [0.1, 0.5, 1.0]}}))
+        cases.append({"name": run_dir.name, "value": eps, "run_dir": str(run_dir), "n_particles": 46656,
+                      "dim": 3, "scene": "rayleigh_plateau"})
+    write_report({"key": "flow.epsilon", "dir": str(tmp_path), "reference": "finest", "cases": cases})
+    table = (tmp_path / "study.md").read_text()
+    assert "ligament at dr t+ | pinch resolved |" in table
+    assert "| 2.27 | yes |" in table and "| 3.58 | no |" in table

@@ -73,6 +73,49 @@ def test_ligament_criterion_3d_finds_005_r0():
     assert breakup.first_crossing(times, radius, 0.05 * r0) == pytest.approx(2.2 * 0.95, abs=1e-9)
 
 
+def test_thread_at_particle_scale_reads_the_stall_and_the_reconnection():
+    # a thread thinning linearly to dr at t+ 3, growing back above dr at 3.5,
+    # breaking (0.05) at 4.0 and spanning the box again at 4.5
+    dr = 0.2
+    times = np.round(np.arange(0, 5.01, 0.1), 10)
+    radius = np.where(times <= 3.0, 1.0 - (1.0 - dr) * times / 3.0, 0.15)
+    radius[np.isclose(times, 3.5)] = 0.25
+    radius[times >= 4.0] = 0.0
+    radius[times >= 4.5] = 0.2
+    got = breakup.thread_at_particle_scale(times, radius, dr, 0.05, remainder=0.3, spacing=0.1)
+    assert got["t_plus"] == pytest.approx(3.0, abs=1e-9)
+    assert got["breakup_after_plus"] == pytest.approx(3.9 + 0.1 * (0.10 / 0.15) - 3.0, abs=1e-9)
+    assert got["rethickened_plus"] == pytest.approx([3.5])
+    assert got["reconnected_plus"] == pytest.approx([4.5])
+    assert got["breakup_resolved"] is False
+    # a clean pinch: no stall, no reconnection
+    clean = np.maximum(1.0 - times / 4.0, 0.0)
+    fast = breakup.thread_at_particle_scale(times, clean, dr, 0.05, remainder=0.5, spacing=0.1)
+    assert fast["t_plus"] == pytest.approx(3.2) and fast["breakup_after_plus"] == pytest.approx(0.6)
+    assert fast["rethickened_plus"] == [] and fast["reconnected_plus"] == []
+    assert fast["breakup_resolved"] is True
+    # the same pinch, slower than a continuum thread of radius dr would take
+    slow = breakup.thread_at_particle_scale(times, clean, dr, 0.05, remainder=0.4, spacing=0.1)
+    assert slow["breakup_resolved"] is False
+    assert breakup.thread_at_particle_scale(times, clean, dr, 0.05)["breakup_resolved"] is None
+    # a thread that reaches dr and stays there, unbroken, longer than a pinch takes
+    stalled = np.maximum(1.0 - times / 4.0, 0.15)
+    assert breakup.thread_at_particle_scale(times, stalled, dr, 0.05, remainder=0.5,
+                                            spacing=0.1)["breakup_resolved"] is False
+    assert breakup.thread_at_particle_scale(times[:36], stalled[:36], dr, 0.05, remainder=0.5,
+                                            spacing=0.1)["breakup_resolved"] is None
+
+
+def test_pinch_remainder_follows_the_similarity_laws():
+    # inviscid (DHL 1998): h = 0.717 r0 (tau / t_c)^(2/3), so h = 0.717 r0 after tau = t_c
+    assert breakup.pinch_remainder(0.717, 0.0) == pytest.approx(1.0)
+    assert breakup.pinch_remainder(0.717 / 8, 0.0) == pytest.approx(1.0 / 8 ** 1.5)
+    # viscous (Eggers 1993): tau / t_c = Oh (h / r0) / 0.0304, the slower one is taken
+    assert breakup.pinch_remainder(0.2, 1.0) == pytest.approx(0.2 / 0.0304)
+    assert breakup.pinch_remainder(0.2, 0.0657) == pytest.approx(max((0.2 / 0.717) ** 1.5,
+                                                                     0.0657 * 0.2 / 0.0304))
+
+
 def test_droplets_straddling_the_periodic_boundary():
     n, L = 100, 1.0
     dr = L / n
