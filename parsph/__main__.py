@@ -212,10 +212,10 @@ def _post_lines(results):
         else:
             how.append("the thread stayed unbroken at that scale longer than a continuum "
                        f"thread takes to pinch ({scale['continuum_remainder_plus']:.2f} t+)")
-        if scale.get("rethickened_plus"):
-            how.append("it grew back above dr at t+ " + ", ".join(f"{v:.2f}" for v in scale["rethickened_plus"]))
-        if scale.get("reconnected_plus"):
-            how.append("it spanned the box again at t+ " + ", ".join(f"{v:.2f}" for v in scale["reconnected_plus"]))
+        for key, what in (("rethickened_plus", "it grew back above dr"),
+                          ("reconnected_plus", "it spanned the box again")):
+            if scale.get(key):
+                how.append(f"{what} at t+ " + ", ".join(f"{v:.2f}" for v in scale[key]))
         out.append("warning: the break-up is not resolved: " + "; ".join(how)
                    + ". Below one particle spacing the pinch is set by a few particles, "
                    "not by the flow; a finer L/h resolves it (docs/validation.md)")
