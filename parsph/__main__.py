@@ -196,10 +196,17 @@ def _post(args):
 
 def _post_lines(results):
     """What ``post`` says of a column's break-up (the rest is in summary.json)."""
+    out = []
+    clump = results.get("liquid_clumping")
+    if clump:
+        out.append(f"liquid particles in clumped pairs (nearest liquid particle < "
+                   f"{clump['history']['threshold_over_dr']:g} dr): at most "
+                   f"{100 * clump['max_fraction']:.1f} % (t+ {clump['at_t_plus']:.2f}); "
+                   f"closest pair {clump['closest_over_dr']:.3f} dr")
     if "breakup_time_plus" not in results:
-        return []
+        return out
     tb = results["breakup_time_plus"]
-    out = [f"break-up t+ {tb:.3f}" if tb is not None else "break-up: none in the snapshots"]
+    out.append(f"break-up t+ {tb:.3f}" if tb is not None else "break-up: none in the snapshots")
     scale = results.get("ligament_at_particle_scale") or {}
     if scale.get("t_plus") is not None:
         out.append(f"ligament at the particle spacing (dr = {scale['dr_over_r0']:.3g} r0) "

@@ -24,7 +24,9 @@ and adds to ``summary.json``: ``breakup_time_plus`` (null without break-up),
 ``breakup_time_resolution_plus`` (the snapshot spacing around it),
 ``disturbance_growth`` {t_plus, value}, ``droplets`` (at the last snapshot) and
 ``droplet_volume_over_initial`` (their volume against the initial column's),
-``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis``; for the
+``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis`` and
+``ligament_at_particle_scale``; for two phases ``liquid_clumping`` (the
+fraction of liquid particles in clumped pairs, :mod:`parsph.post.clumping`); for the
 validation scenes (drop, taylor_green) ``analytic``: the measured quantity
 against its analytic value (:mod:`parsph.post.analytic`).
 """
@@ -51,6 +53,17 @@ def neck_resolved_errors(run_dir, st):
     return {"liquid": float(np.max(st["max_density_error_liquid"][:k])),
             "gas": float(np.max(st["max_density_error_gas"][:k])),
             "until_t_plus": float(st["t_plus"][k - 1])}
+
+
+def liquid_clumping(snaps, case):
+    """The liquid's clumped pairs over the run (:mod:`parsph.post.clumping`):
+    the largest fraction, when, and the closest pair seen, plus the history."""
+    from .clumping import clumping_history
+    d = case["derived"]
+    hist = clumping_history(snaps, d["L"], d["dr"])
+    k = int(np.argmax(hist["fraction"]))
+    return {"max_fraction": hist["fraction"][k], "at_t_plus": hist["t_plus"][k],
+            "closest_over_dr": float(np.min(hist["closest_over_dr"])), "history": hist}
 
 
 def _hook(case, name):
@@ -156,6 +169,8 @@ def post_run(run_dir, n_panels=6, reader=None, compare=None, grid_refine=1):
         if hook is not None:
             results.update(hook(run_dir=run_dir, snaps=snaps, case=case, fig_dir=fig_dir, plt=plt,
                                 reader=reader, references=references, grid_refine=grid_refine))
+        if case["derived"].get("two_phase"):
+            results["liquid_clumping"] = liquid_clumping(snaps, case)
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
     summary.update(results)

@@ -133,6 +133,10 @@ def test_parallel_post_equals_serial_post():
         assert abs(ser["droplet_volume_over_initial"] - 1) < 0.05     # liquid conserved
         for a, b in zip(par["droplets"], ser["droplets"]):
             assert a["radius_over_r0"] == pytest.approx(b["radius_over_r0"], rel=1e-9)
+        # the root reads every liquid particle for the clumping count: the same on any rank count,
+        # and none so soon after the lattice start
+        assert par["liquid_clumping"]["history"] == ser["liquid_clumping"]["history"]
+        assert ser["liquid_clumping"]["max_fraction"] == 0.0
 
     _on_root(comm, check)
 

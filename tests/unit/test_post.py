@@ -210,3 +210,23 @@ def test_subcell_ligament_radius_of_a_thread_off_the_axis():
     assert c[0, centre, centre] < 0.5 < c[0].max()  # the box axis misses the thread at the neck
     got = breakup.ligament_radius_subcell(c, dr)
     assert got == pytest.approx(a_neck, abs=0.1 * dr)
+
+
+def test_close_fraction_counts_clumped_pairs_also_across_the_periodic_face():
+    from parsph.post.clumping import close_fraction
+    L, n = 1.0, 10
+    dr = L / n
+    g = (np.arange(n) + 0.5) * dr
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    assert close_fraction(x, L, dr) == (0.0, pytest.approx(1.0))
+    # strained by 0.5 along x, stretched by 2 along y: still no clump (the nearest is 0.5 dr)
+    gx, gy = (np.arange(2 * n) + 0.5) * dr / 2, (np.arange(n // 2) + 0.5) * dr * 2
+    strained = np.stack(np.meshgrid(gx, gy, indexing="ij"), axis=-1).reshape(-1, 2)
+    assert close_fraction(strained, L, dr)[0] == 0.0
+    # one particle moved to 0.1 dr from its neighbour, and a pair across the face x = 0
+    y = x.copy()
+    y[1] = y[0] + [0.1 * dr, 0.0]
+    y[5] = [0.01 * dr, 0.55 * dr]
+    y[-1] = [L - 0.02 * dr, 0.55 * dr]
+    frac, closest = close_fraction(y, L, dr)
+    assert frac == pytest.approx(4 / len(y)) and closest == pytest.approx(0.03)
