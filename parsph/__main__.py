@@ -208,6 +208,9 @@ def _post_lines(results):
     tb = results["breakup_time_plus"]
     out.append(f"break-up t+ {tb:.3f}" if tb is not None else "break-up: none in the snapshots")
     scale = results.get("ligament_at_particle_scale") or {}
+    if scale.get("kernel_scale_t_plus") is not None:
+        out.append(f"ligament at the smoothing length (h = {scale['h_over_r0']:.3g} r0) "
+                   f"from t+ {scale['kernel_scale_t_plus']:.3f}")
     if scale.get("t_plus") is not None:
         out.append(f"ligament at the particle spacing (dr = {scale['dr_over_r0']:.3g} r0) "
                    f"from t+ {scale['t_plus']:.3f}")

@@ -1,7 +1,7 @@
 """The liquid particles at a 3D column's neck: what the thread is below the particle scale.
 
     python scripts/neck_particles_figure.py RUN_DIR [RUN_DIR ...] --times 3.6 4.0 4.6 \
-        [--label KEY] --out docs/figures/F.png
+        [--label KEY ...] --out docs/figures/F.png
 
 One row per run, one panel per time (the snapshot nearest to it): the liquid
 particles within one spacing dr of the neck, seen along the axis (y, z in
@@ -9,7 +9,7 @@ units of dr about the box axis), shaded by their axial offset. The neck is
 the x-window of width 2 dr holding the fewest liquid particles. The panel's
 title gives that count; the dashed circle is the radius dr, where
 ``post``'s ``ligament_at_particle_scale`` starts. ``--label`` names the case
-key that tells the runs apart (default rayleigh_plateau.velocity_noise).
+keys that tell the runs apart (default rayleigh_plateau.velocity_noise).
 """
 import argparse
 
@@ -38,7 +38,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--times", nargs="+", type=float, required=True)
-    ap.add_argument("--label", default="rayleigh_plateau.velocity_noise")
+    ap.add_argument("--label", nargs="+", default=["rayleigh_plateau.velocity_noise"])
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     import matplotlib
@@ -65,7 +65,8 @@ def main(argv=None):
             ax.set(xlim=(-2.2, 2.2), ylim=(-2.2, 2.2), aspect="equal",
                    title=f"t+ = {attrs['t_plus']:.2f}: {count} in 2 dr")
             ax.tick_params(labelsize=7)
-        row[0].set_ylabel(f"{a.label.split('.')[-1]} = {_get(case, a.label)}\nz / dr", fontsize=8)
+        names = ", ".join(f"{k.split('.')[-1]} {_get(case, k):.3g}" for k in a.label)
+        row[0].set_ylabel(f"{names}\nz / dr", fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("y / dr", fontsize=8)
     fig.colorbar(sc, ax=axes, shrink=0.6, label="axial offset from the neck / dr")

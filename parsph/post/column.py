@@ -80,6 +80,10 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None, grid_re
             t, lig_sub / r0, d["dr"] / r0, 0.05,
             remainder=breakup.pinch_remainder(d["dr"] / r0, ohnesorge), spacing=spacing)
         scale["dr_over_r0"] = d["dr"] / r0
+        # thinner than h the thread is narrower than the kernel's support: from
+        # there the thinning itself departs with the sound speed
+        scale["h_over_r0"] = d["h"] / r0
+        scale["kernel_scale_t_plus"] = breakup.first_crossing(t, lig_sub / r0, d["h"] / r0)
         out["ligament_at_particle_scale"] = scale
     # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
     out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)

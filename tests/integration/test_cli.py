@@ -182,7 +182,8 @@ output: {{dir: {tmp_path}/run}}
         assert "break-up: none in the snapshots" in r.stdout
         scale = got[n]["ligament_at_particle_scale"]
         assert scale["dr_over_r0"] == pytest.approx(1 / 3.6) and scale["t_plus"] is None
-        assert scale["breakup_resolved"] is None
+        assert scale["breakup_resolved"] is None and scale["kernel_scale_t_plus"] is None
+        assert scale["h_over_r0"] == pytest.approx(1.5 / 3.6)
     precision = got[1]["ligament_radius_over_r0"]["precision_over_r0"]
     lig = [g["ligament_radius_over_r0"]["value"][0] for g in (got[1], got[2])]
     growth = [g["disturbance_growth"]["value"][0] for g in (got[1], got[2])]
