@@ -15,6 +15,7 @@ import argparse
 
 import numpy as np
 import yaml
+from column_compare_figure import _get, _nearest_snapshots  # scripts/ is on sys.path
 
 
 def neck(x_liquid, L, dr):
@@ -27,14 +28,8 @@ def neck(x_liquid, L, dr):
     return centres[k], int(count[k])
 
 
-def _get(case, dotted):
-    for part in dotted.split("."):
-        case = case[part]
-    return case
-
-
 def main(argv=None):
-    from parsph.io.snapshot import list_snapshots, read_snapshot
+    from parsph.io.snapshot import read_snapshot
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--times", nargs="+", type=float, required=True)
@@ -50,10 +45,7 @@ def main(argv=None):
         with open(f"{run}/case.yaml") as fh:
             case = yaml.safe_load(fh)
         L, dr = case["derived"]["L"], case["derived"]["dr"]
-        snaps = list_snapshots(run)
-        stamps = {p: read_snapshot(p)[1]["t_plus"] for p in snaps}
-        for ax, t in zip(row, a.times):
-            path = min(snaps, key=lambda p: abs(stamps[p] - t))
+        for ax, path in zip(row, _nearest_snapshots(run, a.times)):
             f, attrs = read_snapshot(path)
             xl = np.mod(f["x"][f["phase"] == 1], L)
             x0, count = neck(xl, L, dr)

@@ -62,7 +62,9 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None, grid_re
            "post_grid_cell_over_dr": 1.0 / grid_refine}
     anywhere = np.array([r[4] for r in rows])
     lig_sub = np.array([r[5] for r in rows])
-    out["ligament_radius_over_r0"] = {"t_plus": t.tolist(), "value": (lig_sub / r0).tolist(),
+    lig_r0 = lig_sub / r0
+    spacing = float(np.median(np.diff(t))) if len(t) > 1 else None   # the snapshots'
+    out["ligament_radius_over_r0"] = {"t_plus": t.tolist(), "value": lig_r0.tolist(),
                                       "precision_over_r0": dr / 8 / r0,
                                       "colour_smoothing_h_over_r0": d["h"] / r0}
     if dim == 2:
@@ -75,20 +77,18 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None, grid_re
         # below one particle spacing the pinch is a few particles' motion, not
         # the capillary flow: say when the thread got there and what it did next
         ohnesorge = d["mu_l"] / np.sqrt(d["rho_l"] * d["sigma"] * r0)
-        spacing = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
         scale = breakup.thread_at_particle_scale(
-            t, lig_sub / r0, d["dr"] / r0, 0.05,
-            remainder=breakup.pinch_remainder(d["dr"] / r0, ohnesorge), spacing=spacing)
+            t, lig_r0, d["dr"] / r0, 0.05,
+            remainder=breakup.pinch_remainder(d["dr"] / r0, ohnesorge), spacing=spacing or 0.0)
         scale["dr_over_r0"] = d["dr"] / r0
         # thinner than h the thread is narrower than the kernel's support: from
         # there the thinning itself departs with the sound speed
         scale["h_over_r0"] = d["h"] / r0
-        scale["kernel_scale_t_plus"] = breakup.first_crossing(t, lig_sub / r0, d["h"] / r0)
+        scale["kernel_scale_t_plus"] = breakup.first_crossing(t, lig_r0, d["h"] / r0)
         out["ligament_at_particle_scale"] = scale
     # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
     out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)
     out["breakup_time_plus"] = tb
-    spacing = float(np.median(np.diff(t))) if len(t) > 1 else None
     out["breakup_time_resolution_plus"] = spacing
     out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
                                   if spacing else "single snapshot")
