@@ -73,7 +73,7 @@ SCHEMA: dict = {
         "density_error_target": Key("float", 0.01, lambda v: 0 < v <= 0.2,
                                     "in (0, 0.2] (relative density fluctuation; the paper's 1 % = 0.01)"),
         "background_pressure": Key("float", None, nonnegative,
-                                   ">= 0, or null: the tensile floor (two phases; else 0)",
+                                   ">= 0, or null: the tensile floor at the rule's sound speed (two phases; else 0)",
                                    nullable=True),
         "csf_zero_net_force": Key("bool", True),
         "surface_tension_form": Key("str", "paper", choices=("paper", "density_weighted")),
@@ -385,10 +385,11 @@ def derive(scene, dim, res, flow, params):
     terms = sound_speed_terms(target, sc["velocity_scale"], sc["capillary_pressure"], rho_l,
                               flow["gamma_l"], flow["gamma_g"], two_phase, sc["transient_rate"],
                               flow.get("epsilon", 0.0), gas_band=not own_gas)
+    s_rule, rule = sound_speed_rule(terms)
     if flow["sound_speed_l"]:
         s_l, rule = flow["sound_speed_l"], "flow.sound_speed_l"
     else:
-        s_l, rule = sound_speed_rule(terms)
+        s_l = s_rule
     B = s_l ** 2 * rho_l / flow["gamma_l"]
     if own_gas:
         s_g = flow["sound_speed_g"]
@@ -398,10 +399,18 @@ def derive(scene, dim, res, flow, params):
         B_g = B
     theta0 = lattice_number_density(dim, h, dr)
     p_b = flow["background_pressure"]
-    if p_b is None:
-        # two phases only: there the liquid clumps without it; a single phase
-        # (Taylor-Green) does not, and loses accuracy with it (docs/validation.md)
-        p_b = tensile_floor(target, [(B, flow["gamma_l"]), (B_g, flow["gamma_g"])]) if two_phase else 0.0
+    if p_b is None and two_phase:
+        # the floor is the tension of the target's density error at the rule's
+        # sound speed, whatever flow.sound_speed_l says: a stiffer liquid meets
+        # the same physical pressures at a smaller density error, and a floor
+        # growing with s_l^2 would make the break-up depend on s_l through the
+        # floor's own regularising force (docs/validation.md)
+        B_rule = s_rule ** 2 * rho_l / flow["gamma_l"]
+        p_b = tensile_floor(target, [(B_rule, flow["gamma_l"]), (B_g if own_gas else B_rule, flow["gamma_g"])])
+    elif p_b is None:
+        # a single phase (Taylor-Green) does not clump, and loses accuracy with
+        # a floor (docs/validation.md)
+        p_b = 0.0
     return Derived(L=L, h=h, dr=dr, n_side=n_side, n_particles=n_side ** dim, rho_l=rho_l,
                    rho_g=rho_g, mu_l=mu_l, mu_g=mu_g, sigma=sigma, sound_speed_l=s_l,
                    sound_speed_g=s_g, B=B, B_g=B_g, theta0=theta0,

@@ -8,7 +8,7 @@
 # The same study before the floor: studies/rp2d_resolution_p_b0.yaml.
 #   python -m parsph study studies/rp2d_resolution_defaults.yaml
 base: cases/rp2d_L64.yaml
-vary: {key: resolution.L_over_h, values: [32, 48, 64]}
+vary: {key: resolution.L_over_h, values: [32, 48, 64, 96, 128]}
 set: ["time.end=1.5", "time.output_every=0.05", "checkpoint.every_minutes=10"]
 ranks: 2
 threads: 1

@@ -246,6 +246,10 @@ def test_tensile_floor_keeps_the_pressure_non_negative_within_the_target():
     stiff = build_case({**RP, "dim": 2, "flow": {"background_pressure": None,
                                                   "sound_speed_g": 5000.0}}).derived
     assert stiff.background_pressure == pytest.approx(stiff.B_g * (1 - 0.99 ** 1.4), rel=1e-14)
+    # an explicit, stiffer liquid keeps the floor of the rule's sound speed
+    faster = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5, "sound_speed_l": 2 * d.sound_speed_l}})
+    assert faster.derived.B == pytest.approx(4 * d.B, rel=1e-14)
+    assert faster.derived.background_pressure == pytest.approx(p_b, rel=1e-14)
     assert build_case({**RP, "flow": {"background_pressure": 2.5}}).derived.background_pressure == 2.5
     assert build_case({"scene": "taylor_green"}).derived.background_pressure == 0.0
     from parsph.case import CaseError

@@ -41,12 +41,36 @@ def _check(case, summary, rows, t_end):
     assert neck[-1] < 0.6 * neck[0]
 
 
-def test_rp2d_coarse_at_the_defaults(tmp_path):
+@pytest.fixture(scope="module")
+def coarse_defaults(tmp_path_factory):
+    """L/h = 32 at the shipped defaults to t+ = 1.3, snapshots every 0.05 t+."""
+    return _run(tmp_path_factory.mktemp("defaults"), 32, ["time.end=1.3", "time.output_every=0.05"])
+
+
+def test_rp2d_coarse_at_the_defaults(coarse_defaults):
     """L/h = 32 at the shipped defaults (projected start, sound speed derived
-    from the 1 % target): through break-up (t+ ~ 0.9) to t+ = 1.3."""
-    case, summary, rows = _run(tmp_path, 32, ["time.end=1.3"])
+    from the 1 % target): through break-up (t+ ~ 1) to t+ = 1.3."""
+    case, summary, rows = coarse_defaults
     assert case.params["initial_velocity"] == "projected" and case.flow.sound_speed_l is None
     _check(case, summary, rows, 1.3)
+
+
+def test_rp2d_coarse_breakup_does_not_move_with_the_sound_speed(coarse_defaults, tmp_path):
+    """A 1.5x stiffer liquid breaks up within one snapshot spacing (0.05 t+) of
+    the derived sound speed's run. The tensile floor is that of the rule's sound
+    speed (physics/eos.py); a floor from the explicit s_l, 2.25x larger, moved
+    the break-up from 0.964 to 1.035 (docs/validation.md)."""
+    from parsph.post.report import post_run
+    case, _, _ = coarse_defaults
+    s_l = 1.5 * case.derived.sound_speed_l
+    stiff, summary, _ = _run(tmp_path, 32, ["time.end=1.3", "time.output_every=0.05",
+                                            f"flow.sound_speed_l={s_l!r}"])
+    assert summary["status"] == "completed"
+    assert stiff.derived.background_pressure == case.derived.background_pressure
+    tb = post_run(case.output.dir)["breakup_time_plus"]
+    tb_stiff = post_run(stiff.output.dir)["breakup_time_plus"]
+    print(f"break-up t+ {tb:.3f} at s_l = {case.derived.sound_speed_l:.3g}, {tb_stiff:.3f} at {s_l:.3g}")
+    assert abs(tb_stiff - tb) <= 0.05
 
 
 @pytest.mark.slow
