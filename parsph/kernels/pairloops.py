@@ -66,6 +66,23 @@ def neighbour_list_flags(phase, n_owned, offsets, nbr, n_liquid, ghost_nb):
         ghost_nb[a] = ng > 0
 
 
+@njit(inline="always", cache=True)
+def _wrap(d, half, length):
+    """Minimum image of one separation component as two selects (vectorisable).
+
+    The same value as :func:`min_image` to the bit: ``half`` is inf on an open
+    axis, and after subtracting ``length`` from d > half the result cannot be
+    below -half (L - d is exact for L/2 <= d <= 2L, Sterbenz).
+    """
+    d = d - length if d > half else d
+    return d + length if d < -half else d
+
+
+# particles per chunk of the density pass: each chunk allocates its scratch
+# rows once, and enough chunks remain to balance the threads
+_DENSITY_CHUNK = 64
+
+
 @lru_cache(maxsize=None)
 def make_density(dim):
     """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12, and the support list.
@@ -74,38 +91,74 @@ def make_density(dim):
     1/theta^2 and p_over_theta2 = p/theta^2 (eqs. 2.9, 2.10, 2.20), so the pair loops read
     them instead of dividing per pair.
 
-    The pass runs over the Verlet list, in list order and with no fastmath
+    The sum runs over the Verlet list, in list order and with no fastmath
     (candidates beyond 2h add exact zeros), and writes the support list: the
     candidates b with W_ab > 0, to ``support_nbr[offsets[a]:offsets[a] + n_support_nbr[a]]``
     in the same order. See the module comment for why stages 2-5 use it.
+
+    Each particle takes three loops over its candidates: the separations are
+    gathered into scratch rows, W is evaluated over the rows (a loop without
+    gathers or a carried sum, which the compiler vectorises: square root and
+    polynomial four at a time), and the ordered sum and the append run last.
+    Every operation is the one-pass loop's, in the same order for each pair, so
+    theta is the same to the bit.
     """
     dim3 = dim == 3
+    chunk = _DENSITY_CHUNK
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
                     mass, rho0, b_coeff, gamma, p_back, theta, volume, rho, p, inv_theta2,
                     p_over_theta2, support_nbr, n_support_nbr):
-        for a in prange(n_owned):
-            s = 0.0
-            j = offsets[a]
-            for k in range(offsets[a], offsets[a + 1]):
-                b = nbr[k]
-                _, _, _, r2 = _separation(x, a, b, length, periodic, dim3)
-                w = w_of_r2(r2, inv_h, c_norm)
-                s += number_density_pair(w)
-                # branch-free append (j <= k stays inside a's segment): in a
-                # developed flow the candidates beyond 2h fall at random places
-                # in the list, and a branch would be mispredicted on many
-                support_nbr[j] = b
-                j += np.int64(w > 0.0)
-            n_support_nbr[a] = j - offsets[a]
-            ph = phase[a]
-            theta[a] = s
-            volume[a] = 1.0 / s
-            rho[a] = mass[ph] * s
-            p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
-            inv_theta2[a] = 1.0 / (s * s)
-            p_over_theta2[a] = p[a] * inv_theta2[a]
+        longest = 0
+        for a in range(n_owned):
+            longest = max(longest, offsets[a + 1] - offsets[a])
+        half = np.full(3, np.inf)
+        for d in range(x.shape[1]):
+            if periodic[d]:
+                half[d] = 0.5 * length[d]
+        hx, hy, hz = half[0], half[1], half[2]
+        lx, ly = length[0], length[1]
+        lz = length[2] if dim3 else 0.0
+        for c in prange((n_owned + chunk - 1) // chunk):
+            sx = np.empty(longest)
+            sy = np.empty(longest)
+            sz = np.zeros(longest)
+            w = np.empty(longest)
+            for a in range(c * chunk, min(n_owned, (c + 1) * chunk)):
+                k0 = offsets[a]
+                m = offsets[a + 1] - k0
+                xa, ya = x[a, 0], x[a, 1]
+                for i in range(m):
+                    b = nbr[k0 + i]
+                    sx[i] = xa - x[b, 0]
+                    sy[i] = ya - x[b, 1]
+                if dim3:
+                    za = x[a, 2]
+                    for i in range(m):
+                        sz[i] = za - x[nbr[k0 + i], 2]
+                for i in range(m):
+                    dx = _wrap(sx[i], hx, lx)
+                    dy = _wrap(sy[i], hy, ly)
+                    dz = _wrap(sz[i], hz, lz)
+                    w[i] = w_of_r2(dx * dx + dy * dy + dz * dz, inv_h, c_norm)
+                s = 0.0
+                j = k0
+                for i in range(m):
+                    s += number_density_pair(w[i])
+                    # branch-free append (j <= k stays inside a's segment): in a
+                    # developed flow the candidates beyond 2h fall at random
+                    # places in the list, and a branch would be mispredicted
+                    support_nbr[j] = nbr[k0 + i]
+                    j += np.int64(w[i] > 0.0)
+                n_support_nbr[a] = j - k0
+                ph = phase[a]
+                theta[a] = s
+                volume[a] = 1.0 / s
+                rho[a] = mass[ph] * s
+                p[a] = pressure(rho[a], rho0[ph], b_coeff[ph], gamma[ph], p_back)
+                inv_theta2[a] = 1.0 / (s * s)
+                p_over_theta2[a] = p[a] * inv_theta2[a]
 
     return density_eos
 
