@@ -286,63 +286,101 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
     def accelerations(x, v, volume, inv_theta2, p_over_theta2, rho, phase, normal, nhat, mask,
                       n_owned, offsets, nbr, n_support_nbr, length, periodic, inv_h, c_norm, eta2,
                       mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
-        for a in prange(n_owned):
-            ax = 0.0
-            ay = 0.0
-            az = 0.0
-            div = 0.0
-            wsum = 0.0
-            ita2 = inv_theta2[a]
-            pta = p_over_theta2[a]
-            pha = phase[a]
-            curv = use_st and mask[a]
-            for k in range(offsets[a], offsets[a] + n_support_nbr[a]):
-                b = nbr[k]
-                dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
-                wab, fab = wf_of_r2(r2, inv_h, c_norm)
-                itb2 = inv_theta2[b]
-                coef = pressure_pair(pta, p_over_theta2[b], fab)
-                if use_iface:
-                    if phase[b] != pha:
-                        coef += interface_pair(epsilon, ita2, itb2, fab)
-                ax += coef * dx
-                ay += coef * dy
-                az += coef * dz
-                if use_visc:
-                    cv = viscous_pair(mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2)
-                    ax += cv * (v[a, 0] - v[b, 0])
-                    ay += cv * (v[a, 1] - v[b, 1])
-                    if dim3:
-                        az += cv * (v[a, 2] - v[b, 2])
-                if curv:
-                    if mask[b]:
-                        dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)
-                        div += dd
-                        wsum += ww
-            inv_m = 1.0 / mass[pha]
-            acc[a, 0] = ax * inv_m
-            acc[a, 1] = ay * inv_m
-            if dim3:
-                acc[a, 2] = az * inv_m
-            if use_st:
-                if curv:
-                    kappa[a] = -div / wsum
-                    s = csf_acceleration(sigma, kappa[a], rho[a])
-                    acc_st[a, 0] = s * normal[a, 0]
-                    acc_st[a, 1] = s * normal[a, 1]
-                    if dim3:
-                        acc_st[a, 2] = s * normal[a, 2]
-                else:
-                    kappa[a] = 0.0
-                    acc_st[a, 0] = 0.0
-                    acc_st[a, 1] = 0.0
-                    if dim3:
-                        acc_st[a, 2] = 0.0
-                if not use_w or pha == 1:
-                    acc[a, 0] += acc_st[a, 0]
-                    acc[a, 1] += acc_st[a, 1]
-                    if dim3:
-                        acc[a, 2] += acc_st[a, 2]
+        longest = 0
+        for a in range(n_owned):
+            longest = max(longest, n_support_nbr[a])
+        half = np.full(3, np.inf)
+        for d in range(x.shape[1]):
+            if periodic[d]:
+                half[d] = 0.5 * length[d]
+        hx, hy, hz = half[0], half[1], half[2]
+        lx, ly = length[0], length[1]
+        lz = length[2] if dim3 else 0.0
+        for c in prange((n_owned + _DENSITY_CHUNK - 1) // _DENSITY_CHUNK):
+            sx = np.empty(longest)
+            sy = np.empty(longest)
+            sz = np.zeros(longest)
+            sr2 = np.empty(longest)
+            sw = np.empty(longest)
+            sf = np.empty(longest)
+            for a in range(c * _DENSITY_CHUNK, min(n_owned, (c + 1) * _DENSITY_CHUNK)):
+                k0 = offsets[a]
+                m = n_support_nbr[a]
+                xa, ya = x[a, 0], x[a, 1]
+                for i in range(m):
+                    b = nbr[k0 + i]
+                    sx[i] = xa - x[b, 0]
+                    sy[i] = ya - x[b, 1]
+                if dim3:
+                    za = x[a, 2]
+                    for i in range(m):
+                        sz[i] = za - x[nbr[k0 + i], 2]
+                for i in range(m):
+                    dx = _wrap(sx[i], hx, lx)
+                    dy = _wrap(sy[i], hy, ly)
+                    dz = _wrap(sz[i], hz, lz)
+                    sx[i] = dx
+                    sy[i] = dy
+                    sz[i] = dz
+                    r2 = dx * dx + dy * dy + dz * dz
+                    sr2[i] = r2
+                    sw[i], sf[i] = wf_of_r2(r2, inv_h, c_norm)
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                div = 0.0
+                wsum = 0.0
+                ita2 = inv_theta2[a]
+                pta = p_over_theta2[a]
+                pha = phase[a]
+                curv = use_st and mask[a]
+                for i in range(m):
+                    b = nbr[k0 + i]
+                    dx, dy, dz, r2 = sx[i], sy[i], sz[i], sr2[i]
+                    wab, fab = sw[i], sf[i]
+                    itb2 = inv_theta2[b]
+                    coef = pressure_pair(pta, p_over_theta2[b], fab)
+                    if use_iface:
+                        if phase[b] != pha:
+                            coef += interface_pair(epsilon, ita2, itb2, fab)
+                    ax += coef * dx
+                    ay += coef * dy
+                    az += coef * dz
+                    if use_visc:
+                        cv = viscous_pair(mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2)
+                        ax += cv * (v[a, 0] - v[b, 0])
+                        ay += cv * (v[a, 1] - v[b, 1])
+                        if dim3:
+                            az += cv * (v[a, 2] - v[b, 2])
+                    if curv:
+                        if mask[b]:
+                            dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)
+                            div += dd
+                            wsum += ww
+                inv_m = 1.0 / mass[pha]
+                acc[a, 0] = ax * inv_m
+                acc[a, 1] = ay * inv_m
+                if dim3:
+                    acc[a, 2] = az * inv_m
+                if use_st:
+                    if curv:
+                        kappa[a] = -div / wsum
+                        s = csf_acceleration(sigma, kappa[a], rho[a])
+                        acc_st[a, 0] = s * normal[a, 0]
+                        acc_st[a, 1] = s * normal[a, 1]
+                        if dim3:
+                            acc_st[a, 2] = s * normal[a, 2]
+                    else:
+                        kappa[a] = 0.0
+                        acc_st[a, 0] = 0.0
+                        acc_st[a, 1] = 0.0
+                        if dim3:
+                            acc_st[a, 2] = 0.0
+                    if not use_w or pha == 1:
+                        acc[a, 0] += acc_st[a, 0]
+                        acc[a, 1] += acc_st[a, 1]
+                        if dim3:
+                            acc[a, 2] += acc_st[a, 2]
 
     return accelerations
 
