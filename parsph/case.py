@@ -73,8 +73,8 @@ SCHEMA: dict = {
         "density_error_target": Key("float", 0.01, lambda v: 0 < v <= 0.2,
                                     "in (0, 0.2] (relative density fluctuation; the paper's 1 % = 0.01)"),
         "background_pressure": Key("float", None, nonnegative,
-                                   ">= 0, or null: the tensile floor at the rule's sound speed "
-                                   "(two phases; else 0)",
+                                   ">= 0, or null: the tensile floor of the rule's sound speed, or of a "
+                                   "softer given one (two phases; else 0)",
                                    nullable=True),
         "csf_zero_net_force": Key("bool", True),
         "surface_tension_form": Key("str", "paper", choices=("paper", "density_weighted")),
@@ -401,14 +401,14 @@ def derive(scene, dim, res, flow, params):
     theta0 = lattice_number_density(dim, h, dr)
     p_b = flow["background_pressure"]
     if p_b is None and two_phase:
-        # the floor is the tension of the target's density error at the rule's
-        # sound speed, whatever flow.sound_speed_l says: a stiffer liquid meets
-        # the same physical pressures at a smaller density error, and a floor
-        # growing with s_l^2 would make the break-up depend on s_l through the
-        # floor's own regularising force (docs/validation.md)
-        B_rule = s_rule ** 2 * rho_l / flow["gamma_l"]
-        p_b = tensile_floor(target, [(B_rule, flow["gamma_l"]),
-                                     (B_g if own_gas else B_rule, flow["gamma_g"])])
+        # the tension of the target's density error at the rule's sound speed,
+        # or at a given, softer one: a stiffer liquid meets the same physical
+        # pressures at a smaller density error, and a floor growing with s_l^2
+        # would make the break-up depend on s_l through the floor's own
+        # regularising force (docs/validation.md); a softer one keeps its 0.068 B
+        B_floor = min(s_rule, s_l) ** 2 * rho_l / flow["gamma_l"]
+        p_b = tensile_floor(target, [(B_floor, flow["gamma_l"]),
+                                     (B_g if own_gas else B_floor, flow["gamma_g"])])
     elif p_b is None:
         # a single phase (Taylor-Green) does not clump, and loses accuracy with
         # a floor (docs/validation.md)

@@ -448,7 +448,7 @@ def _log_start(sim, restart_path):
              ", ".join(f"{k} {v:.3g}" for k, v in d.sound_speed_terms.items()))
     if d.background_pressure:
         log.info("background pressure p_b = %.4g (%s)", d.background_pressure,
-                 "tensile floor: p >= 0 while the density is within the target, at the rule's sound speed"
+                 "tensile floor: p >= 0 while the density is within the target"
                  if c.flow.background_pressure is None else "flow.background_pressure")
     if "initial_velocity" in c.params:
         log.info("initial velocity: %s", c.params["initial_velocity"])

@@ -123,11 +123,12 @@ def tensile_floor(target, phases):
     a uniform number density, as in Hu & Adams' (2006) and Adami, Hu & Adams'
     (2013) use of a background pressure.
 
-    The caller passes the B of the sound-speed rule, not that of an explicit
-    ``flow.sound_speed_l``: a stiffer liquid meets the same physical pressures
-    at a smaller density error, so the tension to cover does not grow, while a
-    floor growing with s_l^2 would add a regularising force that grows with it
-    and make the break-up time depend on s_l (docs/validation.md).
+    The caller passes the B of the sound-speed rule where ``flow.sound_speed_l``
+    is larger: a stiffer liquid meets the same physical pressures at a smaller
+    density error, so the tension to cover does not grow, while a floor growing
+    with s_l^2 would add a regularising force that grows with it and make the
+    break-up time depend on s_l (docs/validation.md). A given sound speed below
+    the rule's keeps its own B (the floor stays 0.068 B, not above it).
 
     Parameters
     ----------

@@ -250,6 +250,9 @@ def test_tensile_floor_keeps_the_pressure_non_negative_within_the_target():
     faster = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5, "sound_speed_l": 2 * d.sound_speed_l}})
     assert faster.derived.B == pytest.approx(4 * d.B, rel=1e-14)
     assert faster.derived.background_pressure == pytest.approx(p_b, rel=1e-14)
+    # a softer one keeps the floor of its own B
+    softer = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5, "sound_speed_l": 0.5 * d.sound_speed_l}})
+    assert softer.derived.background_pressure == pytest.approx(softer.derived.B * (1 - 0.99 ** 7), rel=1e-14)
     assert build_case({**RP, "flow": {"background_pressure": 2.5}}).derived.background_pressure == 2.5
     assert build_case({"scene": "taylor_green"}).derived.background_pressure == 0.0
     from parsph.case import CaseError
