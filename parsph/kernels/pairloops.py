@@ -78,9 +78,39 @@ def _wrap(d, half, length):
     return d + length if d < -half else d
 
 
-# particles per chunk of the density pass: each chunk allocates its scratch
-# rows once, and enough chunks remain to balance the threads
-_DENSITY_CHUNK = 64
+@njit(inline="always", cache=True)
+def _image_box(length, periodic, dim3):
+    """(half-lengths, lengths) per axis for :func:`_wrap`: inf and 0 where open
+    or absent, so the open axes and 2D's z pass through unchanged."""
+    inf = np.inf
+    hx = 0.5 * length[0] if periodic[0] else inf
+    hy = 0.5 * length[1] if periodic[1] else inf
+    hz, lz = inf, 0.0
+    if dim3:
+        lz = length[2]
+        if periodic[2]:
+            hz = 0.5 * lz
+    return hx, hy, hz, length[0], length[1], lz
+
+
+@njit(inline="always", cache=True)
+def _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3):
+    """r_a - r_b, before the minimum image, of a's first m listed neighbours
+    into the scratch rows (the gathers, kept out of the arithmetic loop)."""
+    xa, ya = x[a, 0], x[a, 1]
+    for i in range(m):
+        b = nbr[k0 + i]
+        sx[i] = xa - x[b, 0]
+        sy[i] = ya - x[b, 1]
+    if dim3:
+        za = x[a, 2]
+        for i in range(m):
+            sz[i] = za - x[nbr[k0 + i], 2]
+
+
+# particles per chunk of the split pair loops: each chunk allocates its
+# scratch rows once, and enough chunks remain to balance the threads
+_CHUNK = 64
 
 
 @lru_cache(maxsize=None)
@@ -104,7 +134,6 @@ def make_density(dim):
     theta is the same to the bit.
     """
     dim3 = dim == 3
-    chunk = _DENSITY_CHUNK
 
     @njit(parallel=True, cache=True)
     def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
@@ -113,30 +142,16 @@ def make_density(dim):
         longest = 0
         for a in range(n_owned):
             longest = max(longest, offsets[a + 1] - offsets[a])
-        half = np.full(3, np.inf)
-        for d in range(x.shape[1]):
-            if periodic[d]:
-                half[d] = 0.5 * length[d]
-        hx, hy, hz = half[0], half[1], half[2]
-        lx, ly = length[0], length[1]
-        lz = length[2] if dim3 else 0.0
-        for c in prange((n_owned + chunk - 1) // chunk):
+        hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
+        for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
             sy = np.empty(longest)
             sz = np.zeros(longest)
             w = np.empty(longest)
-            for a in range(c * chunk, min(n_owned, (c + 1) * chunk)):
+            for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
                 k0 = offsets[a]
                 m = offsets[a + 1] - k0
-                xa, ya = x[a, 0], x[a, 1]
-                for i in range(m):
-                    b = nbr[k0 + i]
-                    sx[i] = xa - x[b, 0]
-                    sy[i] = ya - x[b, 1]
-                if dim3:
-                    za = x[a, 2]
-                    for i in range(m):
-                        sz[i] = za - x[nbr[k0 + i], 2]
+                _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
                 for i in range(m):
                     dx = _wrap(sx[i], hx, lx)
                     dy = _wrap(sy[i], hy, ly)
@@ -289,32 +304,18 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
         longest = 0
         for a in range(n_owned):
             longest = max(longest, n_support_nbr[a])
-        half = np.full(3, np.inf)
-        for d in range(x.shape[1]):
-            if periodic[d]:
-                half[d] = 0.5 * length[d]
-        hx, hy, hz = half[0], half[1], half[2]
-        lx, ly = length[0], length[1]
-        lz = length[2] if dim3 else 0.0
-        for c in prange((n_owned + _DENSITY_CHUNK - 1) // _DENSITY_CHUNK):
+        hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
+        for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
             sy = np.empty(longest)
             sz = np.zeros(longest)
             sr2 = np.empty(longest)
             sw = np.empty(longest)
             sf = np.empty(longest)
-            for a in range(c * _DENSITY_CHUNK, min(n_owned, (c + 1) * _DENSITY_CHUNK)):
+            for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
                 k0 = offsets[a]
                 m = n_support_nbr[a]
-                xa, ya = x[a, 0], x[a, 1]
-                for i in range(m):
-                    b = nbr[k0 + i]
-                    sx[i] = xa - x[b, 0]
-                    sy[i] = ya - x[b, 1]
-                if dim3:
-                    za = x[a, 2]
-                    for i in range(m):
-                        sz[i] = za - x[nbr[k0 + i], 2]
+                _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
                 for i in range(m):
                     dx = _wrap(sx[i], hx, lx)
                     dy = _wrap(sy[i], hy, ly)
