@@ -401,11 +401,7 @@ def derive(scene, dim, res, flow, params):
     theta0 = lattice_number_density(dim, h, dr)
     p_b = flow["background_pressure"]
     if p_b is None and two_phase:
-        # the tension of the target's density error at the rule's sound speed,
-        # or at a given, softer one: a stiffer liquid meets the same physical
-        # pressures at a smaller density error, and a floor growing with s_l^2
-        # would make the break-up depend on s_l through the floor's own
-        # regularising force (docs/validation.md); a softer one keeps its 0.068 B
+        # the rule's sound speed, or a given softer one (why: tensile_floor)
         B_floor = min(s_rule, s_l) ** 2 * rho_l / flow["gamma_l"]
         p_b = tensile_floor(target, [(B_floor, flow["gamma_l"]),
                                      (B_g if own_gas else B_floor, flow["gamma_g"])])

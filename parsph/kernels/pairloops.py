@@ -109,7 +109,8 @@ def _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3):
 
 
 # particles per chunk of the split pair loops: each chunk allocates its
-# scratch rows once, and enough chunks remain to balance the threads
+# scratch rows once (``longest``, the longest Verlet list of the build, bounds
+# every support list too), and enough chunks remain to balance the threads
 _CHUNK = 64
 
 
@@ -136,12 +137,9 @@ def make_density(dim):
     dim3 = dim == 3
 
     @njit(parallel=True, cache=True)
-    def density_eos(x, phase, n_owned, offsets, nbr, length, periodic, inv_h, c_norm,
+    def density_eos(x, phase, n_owned, offsets, nbr, longest, length, periodic, inv_h, c_norm,
                     mass, rho0, b_coeff, gamma, p_back, theta, volume, rho, p, inv_theta2,
                     p_over_theta2, support_nbr, n_support_nbr):
-        longest = 0
-        for a in range(n_owned):
-            longest = max(longest, offsets[a + 1] - offsets[a])
         hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
@@ -299,11 +297,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
     def accelerations(x, v, volume, inv_theta2, p_over_theta2, rho, phase, normal, nhat, mask,
-                      n_owned, offsets, nbr, n_support_nbr, length, periodic, inv_h, c_norm, eta2,
-                      mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
-        longest = 0
-        for a in range(n_owned):
-            longest = max(longest, n_support_nbr[a])
+                      n_owned, offsets, nbr, n_support_nbr, longest, length, periodic, inv_h, c_norm,
+                      eta2, mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
         hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
