@@ -5,9 +5,11 @@ curve (eq. 3.6). Their errors are taken against a reference that the report
 names:
 
 * break-up time: a Richardson extrapolation from the three finest runs
-  (:func:`parsph.post.study_report.richardson`) when the three are monotone and
-  the observed order is positive; with two runs, order 1 is assumed; in any
-  other case (or with ``reference: finest``) the finest run; for a study of
+  (:func:`parsph.post.study_report.richardson`, for unequal refinement ratios)
+  when the three are monotone and the observed order is at least 1; with two
+  runs, order 1 is assumed; in any other case (or with ``reference: finest``)
+  the finest run, with an extrapolation of order below 1 reported beside it
+  (``richardson_plus``: outside the asymptotic range); for a study of
   the liquid sound speed (``reference: infinite_sound_speed``) the limit
   s_l -> infinity of the least-squares fit t_b = t_inf + a / s_l over the
   three largest sound speeds
@@ -59,7 +61,7 @@ def infinite_sound_speed(sound_speeds, times):
 class ColumnStudy:
     """Break-up time and growth curve of each run of a study, and their errors."""
 
-    def measure(self, study, rows, report, h_ratio):
+    def measure(self, study, rows, report, spacings):
         tb = [r["summary"].get("breakup_time_plus") for r in rows]
         for r, t in zip(rows, tb):
             s = r["summary"]
@@ -76,7 +78,12 @@ class ColumnStudy:
         known = [t for t in tb if t is not None]
         ref, order, method = (None, None, "reference: finest run")
         if study["reference"] == "richardson" and len(known) == len(tb):
-            ref, order, method = richardson(known, h_ratio)
+            ref, order, method = richardson(known, spacings)
+            if order is not None and order < 1.0 - 1e-9:   # first order, to round-off
+                # outside the asymptotic range: the errors are taken against the
+                # finest run, and the extrapolated value is only reported
+                report["richardson_plus"], ref = ref, None
+                method = f"{method} gives t+ = {report['richardson_plus']:.3f}"
         if study["reference"] == "infinite_sound_speed" and len(known) >= 2:
             # the three largest sound speeds, as Richardson takes the three finest
             # runs: the smallest ones lie outside the 1 / s_l regime
@@ -91,7 +98,7 @@ class ColumnStudy:
             method = (method + "; " if study["reference"] != "finest" else "") + \
                 "break-up reference: the finest run"
         report.update({"breakup_reference_plus": ref, "breakup_reference_method": method,
-                       "observed_order": order, "refinement_ratio_h": h_ratio})
+                       "observed_order": order, "relative_h": spacings})
         for r, t in zip(rows, tb):
             r["breakup_error"] = abs(t - ref) / ref if (t is not None and ref) else None
         curves = [(r["summary"]["disturbance_growth"]["t_plus"],
@@ -163,7 +170,10 @@ class ColumnStudy:
             ax.plot(s_fit, rep["breakup_reference_plus"] + rep["fit_slope"] / s_fit, "r-", lw=0.8,
                     label="fit t_inf + a / s_l")
         if rep.get("breakup_reference_plus"):
-            ax.axhline(rep["breakup_reference_plus"], color="r", lw=0.8, ls=":", label="reference")
+            order = rep.get("observed_order")
+            label = ("Richardson, order %.2f" % order
+                     if order is not None and "richardson_plus" not in rep else "reference")
+            ax.axhline(rep["breakup_reference_plus"], color="r", lw=0.8, ls=":", label=label)
         if resolution or rep["key"] == "flow.sound_speed_l":
             ax.set_xscale("log", base=2)      # refinement ratios; a linear key (epsilon) stays linear
         ax.set(xlabel=key, ylabel="break-up t+",

@@ -3,8 +3,8 @@
 What is measured and against what comes from the scene's ``STUDY`` hook
 ('module:object' in its scene module, e.g. :mod:`parsph.post.column_study`
 for Rayleigh-Plateau: the break-up time against a Richardson extrapolation,
-t_ext = t_3 + (t_3 - t_2) / (r^p - 1) with the observed order
-p = ln((t_1 - t_2) / (t_2 - t_3)) / ln r, r the refinement ratio of h). A
+the observed order and limit of the three finest runs, for refinement
+ratios that need not be equal: :func:`richardson`). A
 scene without one (drop, taylor_green) is measured against its analytic
 answer (:mod:`parsph.post.analytic`, :class:`AnalyticStudy`). Each error
 stands beside the run's wall time and particle-steps. Writes, in the study
@@ -22,23 +22,64 @@ def _load(run_dir):
         return json.load(fh)
 
 
-def richardson(values, ratio):
+def _order(h1, h2, h3, q):
+    """The order p > 0 at which (h1^p - h2^p) / (h2^p - h3^p) = q (h1 > h2 > h3),
+    or None. The left side rises monotonically from ln(h1/h2) / ln(h2/h3) at
+    p -> 0; with one ratio r it is r^p, so p = ln q / ln r."""
+    lo_limit = math.log(h1 / h2) / math.log(h2 / h3)
+    if not q > lo_limit:
+        return None
+    if abs(lo_limit - 1.0) < 1e-12:
+        return math.log(q) / math.log(h2 / h3)
+
+    def f(p):
+        return (h1 ** p - h2 ** p) / (h2 ** p - h3 ** p) - q
+
+    lo, hi = 1e-9, 1.0
+    while f(hi) < 0:
+        hi *= 2.0
+        if hi > 64:
+            return None
+    for _ in range(200):            # bisection: f is monotone in p
+        mid = 0.5 * (lo + hi)
+        if f(mid) < 0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def richardson(values, spacings):
     """(extrapolated value, observed order or None, method text) from coarse->fine values.
 
-    ``values`` are the quantity on successively finer runs, ``ratio`` the
-    refinement ratio of h between neighbours. None when it does not apply.
+    ``values`` are the quantity on successively finer runs and ``spacings``
+    their h (any unit; the refinement ratios need not be equal). With three or
+    more runs the three finest give the observed order p from
+    (t_1 - t_2) / (t_2 - t_3) = (h_1^p - h_2^p) / (h_2^p - h_3^p) and the limit
+    t_3 + (t_3 - t_2) h_3^p / (h_2^p - h_3^p) (Celik et al. 2008, J. Fluids
+    Eng. 130, 078001: Richardson extrapolation for unequal ratios). None when it does not apply.
     """
+    if len(values) != len(spacings):
+        raise ValueError(f"{len(values)} values but {len(spacings)} spacings")
     if len(values) >= 3:
         t1, t2, t3 = values[-3:]
+        h1, h2, h3 = spacings[-3:]
         if (t1 - t2) * (t2 - t3) > 0:
-            p = math.log((t1 - t2) / (t2 - t3)) / math.log(ratio)
-            if p > 0:
-                return t3 + (t3 - t2) / (ratio ** p - 1), p, \
-                    f"Richardson extrapolation of the three finest runs (observed order {p:.2f})"
+            p = _order(h1, h2, h3, (t1 - t2) / (t2 - t3))
+            if p is not None:
+                method = f"Richardson extrapolation of the three finest runs (observed order {p:.2f}"
+                if p < 1.0 - 1e-9:
+                    # far from the limit the extrapolation distance grows like 1 / p
+                    method += ("; below first order, so the runs are not in the asymptotic "
+                               "range and the extrapolated value is not a reliable limit")
+                return t3 + (t3 - t2) * h3 ** p / (h2 ** p - h3 ** p), p, method + ")"
+            return None, None, ("the three finest runs converge more slowly than any positive "
+                                "order: no Richardson extrapolation")
         return None, None, "the three finest runs are not monotone: no Richardson extrapolation"
     if len(values) == 2:
         t1, t2 = values
-        return t2 + (t2 - t1) / (ratio - 1), 1.0, \
+        h1, h2 = spacings
+        return t2 + (t2 - t1) * h2 / (h1 - h2), 1.0, \
             "Richardson extrapolation of the two runs, order 1 assumed"
     return None, None, "one run only"
 
@@ -51,7 +92,7 @@ def fmt(v, spec):
 class AnalyticStudy:
     """The default study hook: each run's error against its analytic answer."""
 
-    def measure(self, study, rows, report, h_ratio):
+    def measure(self, study, rows, report, spacings):
         for r in rows:
             a = r["summary"].get("analytic") or {}
             r["measured"] = a.get("measured")
@@ -98,11 +139,11 @@ def write_report(study):
                      "particle_steps_per_second": s["particle_steps_per_second"],
                      "summary": s})
     dim = cases[0]["dim"]
-    # refinement ratio of h between the two finest runs (Richardson assumes it constant)
-    h_ratio = (rows[-1]["n_particles"] / rows[-2]["n_particles"]) ** (1.0 / dim)
+    # each run's h relative to the finest's (the studies vary the resolution)
+    spacings = [(rows[-1]["n_particles"] / r["n_particles"]) ** (1.0 / dim) for r in rows]
     report = {"key": study["key"], "scene": cases[0]["scene"], "dim": dim, "rows": rows}
     hook = study_hook(report["scene"])
-    hook.measure(study, rows, report, h_ratio)
+    hook.measure(study, rows, report, spacings)
     for r in rows:
         r.pop("summary")
     with open(os.path.join(study["dir"], "study.json"), "w") as fh:

@@ -16,14 +16,32 @@ from ..conftest import CASES
 def test_richardson_recovers_a_first_order_limit():
     h = [1 / 32, 1 / 64, 1 / 128]
     t = [1.7 - 3.0 * x for x in h]                 # t(h) = 1.7 - 3 h exactly
-    ext, order, _ = richardson(t, 2.0)
+    ext, order, _ = richardson(t, h)
     assert ext == pytest.approx(1.7, rel=1e-12)
     assert order == pytest.approx(1.0, rel=1e-9)
     t2 = [1.7 - 3.0 * x * x for x in h]            # second order
-    ext, order, _ = richardson(t2, 2.0)
+    ext, order, _ = richardson(t2, h)
     assert ext == pytest.approx(1.7, rel=1e-12) and order == pytest.approx(2.0, rel=1e-9)
-    ext, order, method = richardson([1.0, 1.2, 1.1], 2.0)
+    ext, order, method = richardson([1.0, 1.2, 1.1], h)
     assert ext is None and "not monotone" in method
+
+
+@pytest.mark.parametrize("p", [0.5, 1.0, 1.6])
+def test_richardson_recovers_the_limit_at_unequal_refinement_ratios(p):
+    """L/h = 64, 96, 128 (ratios 1.5 and 4/3), as the resolution studies run: the
+    order and the limit come back for any order, not only at one ratio."""
+    h = [1 / 32, 1 / 48, 1 / 64, 1 / 96, 1 / 128]
+    t = [1.7 - 3.0 * x ** p for x in h]
+    ext, order, _ = richardson(t, h)
+    assert order == pytest.approx(p, rel=1e-8)
+    assert ext == pytest.approx(1.7, rel=1e-9)
+
+
+def test_richardson_declines_a_series_slower_than_any_order():
+    """With h ratios 1.125 then 4/3, increments 0.1 then 0.3 fit no p > 0 (the
+    ratio of increments must exceed ln 1.125 / ln (4/3) = 0.41)."""
+    ext, order, method = richardson([1.0, 1.1, 1.4], [1.5, 4 / 3, 1.0])
+    assert ext is None and order is None and "slowly" in method
 
 
 def test_infinite_sound_speed_fit_recovers_its_limit():
@@ -160,3 +178,28 @@ def test_3d_study_table_says_whether_each_pinch_is_resolved(tmp_path):
     table = (tmp_path / "study.md").read_text()
     assert "ligament at dr t+ | pinch resolved |" in table
     assert "| 2.27 | yes |" in table and "| 3.58 | no |" in table
+
+
+def test_rayleigh_plateau_study_takes_the_finest_run_below_first_order(tmp_path):
+    """Break-up times rising by 0.139 then 0.088 at L/h 64, 96, 128 fit order
+    0.33: the report keeps that extrapolation beside the table but measures the
+    errors against the finest run."""
+    from parsph.post.study_report import write_report
+
+    cases = []
+    for k, (n, tb) in enumerate([(64, 1.168), (96, 1.307), (128, 1.395)]):
+        run_dir = tmp_path / f"L_over_h_{n}"
+        run_dir.mkdir()
+        (run_dir / "summary.json").write_text(json.dumps({
+            "n_particles": (2 * n) ** 2, "n_ranks": 2, "steps": 1000 * (k + 1), "wall_seconds": 10.0 * 4 ** k,
+            "particle_steps_per_second": 1e6, "breakup_time_plus": tb, "breakup_time_resolution_plus": 0.05,
+            "droplets": [{"radius_over_r0": 2.4}],
+            "disturbance_growth": {"t_plus": [0.0, 0.5, 1.0], "value": [0.0, 0.1 * (k + 1), 0.5]}}))
+        cases.append({"name": run_dir.name, "value": n, "run_dir": str(run_dir), "n_particles": (2 * n) ** 2,
+                      "dim": 2, "scene": "rayleigh_plateau"})
+    rep = write_report({"key": "resolution.L_over_h", "dir": str(tmp_path), "reference": "richardson",
+                        "cases": cases})
+    assert rep["observed_order"] == pytest.approx(0.328, abs=0.002)
+    assert rep["richardson_plus"] == pytest.approx(2.285, abs=0.002)
+    assert rep["breakup_reference_plus"] == pytest.approx(1.395)
+    assert "not a reliable limit" in (tmp_path / "study.md").read_text()
