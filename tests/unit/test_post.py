@@ -1,4 +1,6 @@
 """Post-processing: colour grid, break-up detector, droplet finder."""
+import os
+
 import numpy as np
 import pytest
 
@@ -230,3 +232,31 @@ def test_close_fraction_counts_clumped_pairs_also_across_the_periodic_face():
     y[-1] = [L - 0.02 * dr, 0.55 * dr]
     frac, closest = close_fraction(y, L, dr)
     assert frac == pytest.approx(4 / len(y)) and closest == pytest.approx(0.03)
+
+
+def _particle_noise():
+    import importlib.util
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "particle_noise.py")
+    spec = importlib.util.spec_from_file_location("particle_noise", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_particle_noise_tells_a_checkerboard_from_a_smooth_field():
+    """scripts/particle_noise.py: a density checkerboard on a lattice is all
+    particle-scale and anti-correlated with its neighbours; a long-wave field is
+    all smooth."""
+    split = _particle_noise().split
+    n = 64
+    dr = 1.0 / n
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    x = np.column_stack([(i.ravel() + 0.5) * dr, (j.ravel() + 0.5) * dr])
+    v = np.zeros_like(x)
+    board = 1.0 + 1e-3 * np.where((i + j).ravel() % 2 == 0, 1.0, -1.0)
+    e, smooth, dev, _, corr = split(x, board, v, dr, radius=4.0)
+    assert abs(e).max() == pytest.approx(1e-3)
+    assert smooth.std() < 0.05 * dev.std() and corr < -0.9
+    wave = 1.0 + 1e-3 * np.sin(2 * np.pi * x[:, 0])
+    e, smooth, dev, _, corr = split(x, wave, v, dr, radius=4.0)
+    assert dev.std() < 0.05 * smooth.std()
