@@ -57,10 +57,13 @@ def richardson(values, spacings):
     more runs the three finest give the observed order p from
     (t_1 - t_2) / (t_2 - t_3) = (h_1^p - h_2^p) / (h_2^p - h_3^p) and the limit
     t_3 + (t_3 - t_2) h_3^p / (h_2^p - h_3^p) (Celik et al. 2008, J. Fluids
-    Eng. 130, 078001: Richardson extrapolation for unequal ratios). None when it does not apply.
+    Eng. 130, 078001: Richardson extrapolation for unequal ratios). None when
+    it does not apply (among them: runs at one h).
     """
     if len(values) != len(spacings):
         raise ValueError(f"{len(values)} values but {len(spacings)} spacings")
+    if len(values) >= 2 and not all(a > b for a, b in zip(spacings[-3:], spacings[-3:][1:])):
+        return None, None, "the finest runs do not refine h: no Richardson extrapolation"
     if len(values) >= 3:
         t1, t2, t3 = values[-3:]
         h1, h2, h3 = spacings[-3:]

@@ -42,6 +42,8 @@ def test_richardson_declines_a_series_slower_than_any_order():
     ratio of increments must exceed ln 1.125 / ln (4/3) = 0.41)."""
     ext, order, method = richardson([1.0, 1.1, 1.4], [1.5, 4 / 3, 1.0])
     assert ext is None and order is None and "slowly" in method
+    ext, order, method = richardson([1.0, 1.1, 1.4], [1.0, 1.0, 1.0])    # e.g. an epsilon study
+    assert ext is None and "do not refine" in method
 
 
 def test_infinite_sound_speed_fit_recovers_its_limit():
