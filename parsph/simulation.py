@@ -209,10 +209,24 @@ class Simulation:
             if err[k] > target and not self.target_warned[k]:
                 self.target_warned[k] = True
                 warn = log.warning if self.slabs.is_root() else log.debug
-                warn("%s density error %.3g %% exceeds flow.density_error_target = %.3g %% %s; "
-                            "the run is outside its accuracy envelope (raise flow.sound_speed_l, or "
-                            "leave it null to derive it from the target)",
-                            PHASES[k], 100 * err[k], 100 * target, when)
+                warn("%s density error %.3f %% exceeds flow.density_error_target = %.2f %% %s; "
+                     "the run is outside its accuracy envelope (%s)",
+                     PHASES[k], 100 * err[k], 100 * target, when, self._target_advice())
+
+    def _target_advice(self):
+        """What to change when a density error leaves its target: the given
+        sound speed, or, where it was derived, what the rule missed."""
+        d = self.case.derived
+        past = [f"time.{k} = {getattr(self.case.time, k):g}" for k, v in STABLE_NUMBERS.items()
+                if getattr(self.case.time, k) > v]
+        if past:
+            return f"{', '.join(past)} past its stability limit: lower it first"
+        if self.case.flow.sound_speed_l is None:
+            return (f"the derived liquid sound speed {d.sound_speed_l:.3g}, set by the rule's "
+                    f"'{d.sound_speed_rule}' term, does not cover this flow: give flow.sound_speed_l "
+                    "above it or lower flow.density_error_target")
+        return (f"raise flow.sound_speed_l (given: {d.sound_speed_l:.3g}), or leave it null to "
+                "derive it from the target")
 
     def _cause_of_speed(self):
         if self.force_bound:

@@ -223,6 +223,8 @@ def test_a_time_step_forced_past_the_acoustic_limit_is_detected(tmp_path):
     assert "(binding limit: acoustic)" in r.stderr and "time.cfl = 4 is past its stability limit" in r.stderr
     warned = [ln for ln in r.stderr.splitlines() if "exceeds flow.density_error_target" in ln]
     assert warned and int(warned[0].split(" at step ")[1].split()[0]) <= 10, r.stderr[-2000:]
+    # the advice names the knob past its limit, not the sound speed
+    assert "time.cfl = 4, time.capillary_number = 4 past its stability limit" in warned[0]
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["within_target"] is False
 
