@@ -2,9 +2,10 @@
 # L/h = 32, h/dr = 1.5625 (125 000 particles, 3 950 liquid). The paper reports
 # break-up near t+ = 5.5 at L/h = 64; DS2005 6.49 (ligament 0.05 r0).
 # epsilon = 0.5 (eq. 2.20, one of the paper's Fig. 2 rows): without it the thread
-# beads at the kernel scale at L/h <= 32 and breaks early (2.47 at L/h 24, 3.26 at
-# 32), and the 3D gas leaves the 1 % target; with it 4.54 and 4.82, gas within 1 %
-# while the neck is resolved (docs/validation.md). --set flow.epsilon=0 for row 1.
+# beads at the kernel scale at L/h <= 32, its pinch is not resolved and the liquid
+# leaves the 1 % target (1.98 at L/h 24, 3.37 at 32, with the tensile floor); with
+# it 4.22 and 4.15, resolved, both phases within 1 % over the whole run
+# (docs/validation.md). --set flow.epsilon=0 for row 1.
 scene: rayleigh_plateau
 dim: 3
 resolution: {L_over_h: 32, h_over_dr: 1.5625}
