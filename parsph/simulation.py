@@ -38,6 +38,11 @@ DT_COLLAPSE = 1e-3
 PHASES = ("gas", "liquid")
 
 
+def past_stability(time):
+    """(key, value, limit) of each time-step number above its stable value."""
+    return [(k, getattr(time, k), v) for k, v in STABLE_NUMBERS.items() if getattr(time, k) > v]
+
+
 class Simulation:
     """State and loop of one run on one communicator (through ``slabs``)."""
 
@@ -217,10 +222,10 @@ class Simulation:
         """What to change when a density error leaves its target: the given
         sound speed, or, where it was derived, what the rule missed."""
         d = self.case.derived
-        past = [f"time.{k} = {getattr(self.case.time, k):g}" for k, v in STABLE_NUMBERS.items()
-                if getattr(self.case.time, k) > v]
+        past = past_stability(self.case.time)
         if past:
-            return f"{', '.join(past)} past its stability limit: lower it first"
+            return (", ".join(f"time.{k} = {v:g}" for k, v, _ in past)
+                    + " past its stability limit: lower it first")
         if self.case.flow.sound_speed_l is None:
             return (f"the derived liquid sound speed {d.sound_speed_l:.3g}, set by the rule's "
                     f"'{d.sound_speed_rule}' term, does not cover this flow: give flow.sound_speed_l "
@@ -467,10 +472,10 @@ def _log_start(sim, restart_path):
     if "initial_velocity" in c.params:
         log.info("initial velocity: %s", c.params["initial_velocity"])
     log.info("stages: %s", sim.pipeline.describe())
-    for key, stable in STABLE_NUMBERS.items():
-        if getattr(c.time, key) > stable and s.is_root():
+    for key, value, stable in past_stability(c.time):
+        if s.is_root():
             log.warning("time.%s = %g is past its stability limit %g: expect the run to fail",
-                        key, getattr(c.time, key), stable)
+                        key, value, stable)
 
 
 def _progress_line(sim, loop0, steps0, t_end):

@@ -12,25 +12,14 @@ noise. Periodic box of side 1 (the Rayleigh-Plateau scene's units).
         runs/study_rp2d_tensile_floor/L_over_h_48 --t-plus 0.3 0.5 0.7
 """
 import argparse
-import glob
 import os
 
-import h5py
 import numpy as np
+import yaml
+from column_compare_figure import _nearest_snapshots  # scripts/ is on sys.path
 from scipy.spatial import cKDTree
 
-
-def _snapshot_at(run, t_plus):
-    """The snapshot whose t_plus is nearest the given one: (path, t_plus)."""
-    best = None
-    for f in sorted(glob.glob(os.path.join(run, "snapshots", "snap_*.h5"))):
-        with h5py.File(f, "r") as h:
-            t = float(h.attrs["t_plus"])
-        if best is None or abs(t - t_plus) < abs(best[1] - t_plus):
-            best = (f, t)
-    if best is None:
-        raise SystemExit(f"{run}: no snapshots")
-    return best
+from parsph.io.snapshot import read_snapshot_rows
 
 
 def split(x, rho, v, dr, radius, rho_l=1.0):
@@ -59,17 +48,13 @@ def main(argv=None):
           "| velocity noise rms [u0] |")
     print("|---|---|---|---|---|---|---|---|")
     for run in args.runs:
-        import yaml
         with open(os.path.join(run, "case.yaml")) as fh:
             dr = float(yaml.safe_load(fh)["derived"]["dr"])
-        for tp in args.t_plus:
-            path, t = _snapshot_at(run, tp)
-            with h5py.File(path, "r") as h:
-                x, rho, v = (h["particles/" + k][:] for k in ("x", "rho", "v"))
-            e, smooth, dev, v_noise, corr = split(x, rho, v, dr, args.radius)
-            print(f"| {run} | {t:.2f} | {abs(e).max():.2%} | {e.std():.3%} | {smooth.std():.3%} "
-                  f"| {dev.std():.3%} | {corr:+.2f} | {v_noise:.3f} |")
-
+        for path in _nearest_snapshots(run, args.t_plus):
+            f, attrs = read_snapshot_rows(path, ["x", "rho", "v"])
+            e, smooth, dev, v_noise, corr = split(f["x"], f["rho"], f["v"], dr, args.radius)
+            print(f"| {run} | {attrs['t_plus']:.2f} | {abs(e).max():.2%} | {e.std():.3%} "
+                  f"| {smooth.std():.3%} | {dev.std():.3%} | {corr:+.2f} | {v_noise:.3f} |")
 
 if __name__ == "__main__":
     main()

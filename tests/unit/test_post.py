@@ -235,12 +235,14 @@ def test_close_fraction_counts_clumped_pairs_also_across_the_periodic_face():
 
 
 def _particle_noise():
-    import importlib.util
-    path = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "particle_noise.py")
-    spec = importlib.util.spec_from_file_location("particle_noise", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    import importlib
+    import sys
+    scripts = os.path.join(os.path.dirname(__file__), "..", "..", "scripts")
+    sys.path.insert(0, scripts)          # as when run: it imports its sibling scripts
+    try:
+        return importlib.import_module("particle_noise")
+    finally:
+        sys.path.remove(scripts)
 
 
 def test_particle_noise_tells_a_checkerboard_from_a_smooth_field():
