@@ -26,7 +26,7 @@ import os
 import numpy as np
 
 from . import paper
-from .study_report import fmt, richardson
+from .study_report import FIRST_ORDER, fmt, richardson
 
 
 def _growth_error(curves, t_stop):
@@ -79,7 +79,7 @@ class ColumnStudy:
         ref, order, method = (None, None, "reference: finest run")
         if study["reference"] == "richardson" and len(known) == len(tb):
             ref, order, method = richardson(known, spacings)
-            if order is not None and order < 1.0 - 1e-9:   # first order, to round-off
+            if order is not None and order < FIRST_ORDER:
                 # outside the asymptotic range: the errors are taken against the
                 # finest run, and the extrapolated value is only reported
                 report["richardson_plus"], ref = ref, None

@@ -22,6 +22,11 @@ def _load(run_dir):
         return json.load(fh)
 
 
+# the lowest observed order at which an extrapolation is taken as a limit
+# (first order, to round-off); below it the runs are not in the asymptotic range
+FIRST_ORDER = 1.0 - 1e-9
+
+
 def _order(h1, h2, h3, q):
     """The order p > 0 at which (h1^p - h2^p) / (h2^p - h3^p) = q (h1 > h2 > h3),
     or None. The left side rises monotonically from ln(h1/h2) / ln(h2/h3) at
@@ -71,7 +76,7 @@ def richardson(values, spacings):
             p = _order(h1, h2, h3, (t1 - t2) / (t2 - t3))
             if p is not None:
                 method = f"Richardson extrapolation of the three finest runs (observed order {p:.2f}"
-                if p < 1.0 - 1e-9:
+                if p < FIRST_ORDER:
                     # far from the limit the extrapolation distance grows like 1 / p
                     method += ("; below first order, so the runs are not in the asymptotic "
                                "range and the extrapolated value is not a reliable limit")
