@@ -1,5 +1,5 @@
 # Paper section 3.1 at a test-size resolution: the 3D Rayleigh-Plateau box at
-# L/h = 32, h/dr = 1.5625 (125 000 particles, 3 950 liquid). The paper reports
+# L/h = 32, h/dr = 1.5625 (125 000 particles, 4 000 liquid). The paper reports
 # break-up near t+ = 5.5 at L/h = 64; DS2005 6.49 (ligament 0.05 r0).
 # epsilon = 0.5 (eq. 2.20, one of the paper's Fig. 2 rows): without it the thread
 # beads at the kernel scale at L/h <= 32, its pinch is not resolved and the liquid

@@ -26,7 +26,8 @@ and adds to ``summary.json``: ``breakup_time_plus`` (null without break-up),
 ``droplet_volume_over_initial`` (their volume against the initial column's),
 ``min_neck_over_r0`` and, in 3D, ``breakup_time_plus_axis`` and
 ``ligament_at_particle_scale``; for two phases ``liquid_clumping`` (the
-fraction of liquid particles in clumped pairs, :mod:`parsph.post.clumping`); for the
+fraction of liquid particles in clumped pairs, :mod:`parsph.post.clumping`) and
+``phase_mixing`` (gas particles inside the liquid, :mod:`parsph.post.mixing`); for the
 validation scenes (drop, taylor_green) ``analytic``: the measured quantity
 against its analytic value (:mod:`parsph.post.analytic`).
 """
@@ -38,6 +39,7 @@ import yaml
 
 from ..io.rundir import read_stats
 from ..io.snapshot import SnapshotReader, list_snapshots, read_snapshot, read_snapshot_rows
+from .mixing import phase_mixing
 
 
 def neck_resolved_errors(run_dir, st):
@@ -171,6 +173,9 @@ def post_run(run_dir, n_panels=6, reader=None, compare=None, grid_refine=1):
                                 reader=reader, references=references, grid_refine=grid_refine))
         if case["derived"].get("two_phase"):
             results["liquid_clumping"] = liquid_clumping(snaps, case)
+            mixing = phase_mixing(snaps)
+            if mixing is not None:
+                results["phase_mixing"] = mixing
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
     summary.update(results)

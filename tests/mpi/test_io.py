@@ -137,6 +137,9 @@ def test_parallel_post_equals_serial_post():
         # and none so soon after the lattice start
         assert par["liquid_clumping"]["history"] == ser["liquid_clumping"]["history"]
         assert ser["liquid_clumping"]["max_fraction"] == 0.0
+        # and no gas inside the liquid yet
+        assert par["phase_mixing"]["history"] == ser["phase_mixing"]["history"]
+        assert ser["phase_mixing"]["max_gas_in_liquid_fraction"] == 0.0
 
     _on_root(comm, check)
 

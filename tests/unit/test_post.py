@@ -262,3 +262,30 @@ def test_particle_noise_tells_a_checkerboard_from_a_smooth_field():
     wave = 1.0 + 1e-3 * np.sin(2 * np.pi * x[:, 0])
     e, smooth, dev, _, corr = split(x, wave, v, dr, radius=4.0)
     assert dev.std() < 0.05 * smooth.std()
+
+
+def test_phase_mixing_counts_gas_inside_the_liquid_per_liquid_particle():
+    """parsph.post.mixing: a gas particle with smoothed colour > 0.5 is inside the
+    liquid; the run's figure is the largest count over the liquid particles."""
+    from parsph.post.mixing import mixed_counts, phase_mixing
+    phase = np.array([1, 1, 1, 1, 0, 0, 0, 0])
+    color = np.array([1.0, 0.9, 0.6, 0.4, 0.0, 0.2, 0.5, 0.7])
+    # gas at 0.7 is inside (0.5 exactly is not), liquid at 0.4 is outside
+    assert mixed_counts(phase, color) == (1, 1, 4)
+    clean = np.where(phase == 1, 1.0, 0.0)
+    snaps = {"a": (0.0, clean), "b": (0.5, color), "c": (1.0, np.where(phase == 1, 0.8, 0.9))}
+
+    def read(path, names):
+        t, c = snaps[path]
+        return {"phase": phase, "color": c}, {"t_plus": t}
+
+    mix = phase_mixing(["a", "b", "c"], read)
+    assert mix["history"]["gas_in_liquid"] == [0, 1, 4]
+    assert mix["history"]["liquid_in_gas"] == [0, 1, 0]
+    assert mix["max_gas_in_liquid_fraction"] == pytest.approx(1.0)
+    assert mix["at_t_plus"] == 1.0 and mix["first_t_plus"] == 0.5
+
+    def no_colour(path, names):
+        raise KeyError("color")
+
+    assert phase_mixing(["a"], no_colour) is None
