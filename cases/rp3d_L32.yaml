@@ -4,8 +4,8 @@
 # epsilon = 0.5 (eq. 2.20, one of the paper's Fig. 2 rows): without it the thread
 # beads at the kernel scale at L/h <= 32, its pinch is not resolved and the liquid
 # leaves the 1 % target (1.98 at L/h 24, 3.37 at 32, with the tensile floor); with
-# it 4.22 and 4.15, resolved, both phases within 1 % over the whole run
-# (docs/validation.md). --set flow.epsilon=0 for row 1.
+# it 4.22 and 4.15 (4.06-4.22 at L/h 32 over starts, post grids and 1.5x s_l),
+# resolved, both phases within 1 % over the whole run (docs/validation.md). --set flow.epsilon=0 for row 1.
 scene: rayleigh_plateau
 dim: 3
 resolution: {L_over_h: 32, h_over_dr: 1.5625}
