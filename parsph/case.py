@@ -401,8 +401,10 @@ def derive(scene, dim, res, flow, params):
     theta0 = lattice_number_density(dim, h, dr)
     p_b = flow["background_pressure"]
     if p_b is None and two_phase:
-        # the rule's sound speed, or a given softer one (why: tensile_floor)
-        B_floor = min(s_rule, s_l) ** 2 * rho_l / flow["gamma_l"]
+        # the rule's sound speed without the start's transient, or a given softer
+        # one (why: tensile_floor)
+        s_flow = sound_speed_rule({k: v for k, v in terms.items() if k != "transient"})[0]
+        B_floor = min(s_flow, s_l) ** 2 * rho_l / flow["gamma_l"]
         p_b = tensile_floor(target, [(B_floor, flow["gamma_l"]),
                                      (B_g if own_gas else B_floor, flow["gamma_g"])])
     elif p_b is None:

@@ -128,7 +128,11 @@ def tensile_floor(target, phases):
     density error, so the tension to cover does not grow, while a floor growing
     with s_l^2 would add a regularising force that grows with it and make the
     break-up time depend on s_l (docs/validation.md). A given sound speed below
-    the rule's keeps its own B (the floor stays 0.068 B, not above it).
+    the rule's keeps its own B (the floor stays 0.068 B, not above it). The
+    rule's B is taken without its ``transient`` term: the literal start's
+    acoustic transient is a property of the start, not a tension of the flow,
+    and a floor grown by it moved the 2D L/h = 64 break-up from 1.17 to 1.31
+    (docs/performance.md, the time-to-solution headline).
 
     Parameters
     ----------

@@ -130,6 +130,11 @@ def test_sound_speed_rule_terms_and_override():
     d = build_case({**RP, "dim": 2, "rayleigh_plateau": {"initial_velocity": "paper"}}).derived
     assert d.sound_speed_rule == "transient"
     assert d.sound_speed_l == pytest.approx(K * 0.1 / 0.01)
+    # its tensile floor is the flow's, not the transient's: the same p_b as the projected start
+    projected = build_case({**RP, "dim": 2}).derived
+    assert d.background_pressure == pytest.approx(projected.background_pressure, rel=1e-14)
+    assert d.background_pressure == pytest.approx(
+        t["gas_band"] ** 2 / 7 * (1 - 0.99 ** 7), rel=1e-12)
     # the interface correction (eq. 2.20) adds its pressure step to the gas band's
     from parsph.physics.eos import INTERFACE_STEP
     d = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5}}).derived
