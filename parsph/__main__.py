@@ -205,9 +205,8 @@ def _post_lines(results):
                    f"closest pair {clump['closest_over_dr']:.3f} dr")
     mix = results.get("phase_mixing")
     if mix:
-        k = mix["history"]["t_plus"].index(mix["at_t_plus"])
         out.append(f"gas particles inside the liquid (smoothed colour > 0.5): at most "
-                   f"{mix['history']['gas_in_liquid'][k]} ({100 * mix['max_gas_in_liquid_fraction']:.1f} % "
+                   f"{mix['max_gas_in_liquid']} ({100 * mix['max_gas_in_liquid_fraction']:.1f} % "
                    f"of the liquid particles, t+ {mix['at_t_plus']:.2f})"
                    + (f", first at t+ {mix['first_t_plus']:.2f}" if mix["first_t_plus"] is not None else ""))
     if "breakup_time_plus" not in results:

@@ -32,14 +32,13 @@ def row(run_dir):
     if mix is None:
         return f"| {run_dir} | no colour field in the snapshots |"
     h = mix["history"]
-    k = h["t_plus"].index(mix["at_t_plus"])
     kl = max(range(len(h["t_plus"])), key=lambda i: h["liquid_in_gas"][i])
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
-    return (f"| {run_dir} | {h['gas_in_liquid'][k]} ({100 * mix['max_gas_in_liquid_fraction']:.2f} %) "
+    return (f"| {run_dir} | {mix['max_gas_in_liquid']} ({100 * mix['max_gas_in_liquid_fraction']:.2f} %) "
             f"at {mix['at_t_plus']:.2f} | {_fmt(mix['first_t_plus'], '.2f')} | "
             f"{h['liquid_in_gas'][kl]} ({100 * h['liquid_in_gas'][kl] / max(h['n_liquid'][kl], 1):.1f} %) "
-            f"at {h['t_plus'][kl]:.2f} | {h['n_liquid'][k]} | "
+            f"at {h['t_plus'][kl]:.2f} | {mix['n_liquid']} | "
             f"{_fmt(summary.get('breakup_time_plus'), '.2f')} | "
             f"{_fmt(summary.get('droplet_volume_over_initial'), '.3f')} |")
 

@@ -53,5 +53,6 @@ def phase_mixing(snaps, read=None):
     frac = [g / max(n, 1) for g, n in zip(hist["gas_in_liquid"], hist["n_liquid"])]
     k = int(np.argmax(frac))
     first = next((t for t, g in zip(hist["t_plus"], hist["gas_in_liquid"]) if g > 0), None)
-    return {"max_gas_in_liquid_fraction": frac[k], "at_t_plus": hist["t_plus"][k],
+    return {"max_gas_in_liquid": hist["gas_in_liquid"][k], "max_gas_in_liquid_fraction": frac[k],
+            "n_liquid": hist["n_liquid"][k], "at_t_plus": hist["t_plus"][k],
             "first_t_plus": first, "history": hist}
