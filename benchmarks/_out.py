@@ -23,7 +23,12 @@ def default_path():
 
 
 def write_record(key, value, path=None):
-    """Merge ``{key: value}`` into the dated record (``default_path``) and return its path."""
+    """Merge ``{key: value}`` into the dated record (``default_path``) and return its path.
+
+    The value is stamped with ``recorded_at`` (UTC). A second invocation on the
+    same day and commit does not lose the first: an entry already under ``key``
+    moves to ``earlier[key]`` (a list, oldest first) before the new one is written.
+    """
     import json
 
     path = path or default_path()
@@ -31,6 +36,11 @@ def write_record(key, value, path=None):
     if os.path.exists(path):
         with open(path) as fh:
             db = json.load(fh)
+    if key in db:
+        db.setdefault("earlier", {}).setdefault(key, []).append(db[key])
+    if isinstance(value, dict):
+        stamp = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+        value = {**value, "recorded_at": stamp}
     db[key] = value
     with open(path, "w") as fh:
         json.dump(db, fh, indent=2)
