@@ -125,9 +125,7 @@ class Pipeline:
             self._list = idx
             self._support_nbr, self._n_support_nbr = np.empty_like(idx), np.empty(n, np.int32)
             self._longest = int(np.diff(off[:n + 1]).max()) if n else 0
-            if self.surface_tension:
-                pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid,
-                                               parts.ghost_nb)
+            pairloops.neighbour_list_flags(parts.phase, n, off, idx, parts.n_liquid, parts.ghost_nb)
         support_nbr, n_support_nbr = self._support_nbr, self._n_support_nbr
         self._density(parts.x, parts.phase, n, off, idx, self._longest, length, periodic, *h_args,
                       self.mass, self.rho0, self.b_coeff, self.gamma, self.p_back,
@@ -145,7 +143,8 @@ class Pipeline:
         else:
             refresh(["inv_theta2", "p_over_theta2"])
         self._accel(parts.x, parts.v, parts.volume, parts.inv_theta2, parts.p_over_theta2, parts.rho,
-                    parts.phase, parts.normal, parts.nhat, parts.mask, n, off, support_nbr, n_support_nbr,
+                    parts.phase, parts.normal, parts.nhat, parts.mask, parts.n_liquid, n, off,
+                    support_nbr, n_support_nbr,
                     self._longest, length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
                     parts.kappa, parts.acc, parts.acc_st)

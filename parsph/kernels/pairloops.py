@@ -53,7 +53,8 @@ _VEC = {"reassoc", "contract"}
 def neighbour_list_flags(phase, n_owned, offsets, nbr, n_liquid, ghost_nb):
     """Properties of a neighbour list, computed once per build (not per step):
     the number of liquid particles in each list, ``n_liquid`` (stage 2 skips
-    particles with none), and whether it holds a ghost, ``ghost_nb`` (stage 3
+    particles with none; the acceleration pass takes its one-phase loop where
+    it is 0 or the list's length), and whether it holds a ghost, ``ghost_nb`` (stage 3
     must then always run)."""
     for a in prange(n_owned):
         nl = 0
@@ -276,6 +277,12 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
     kappa_a = -sum_b N_b (n^_b - n^_a) . grad_a W_ab / theta_b / sum_b N_b W_ab / theta_b
     for masked a (Morris 2000 correction for missing neighbours), else 0.
 
+    A particle with one phase in its whole Verlet list (``n_liquid`` 0 or the
+    list's length, :func:`neighbour_list_flags`) and no curvature to sum, most
+    of either phase away from the interface, takes a loop that reads no phase:
+    eq. 2.20 has no pair there and mu_ab = mu_aa. Its pairs are the general
+    loop's, term for term and in the same order.
+
     Parameters
     ----------
     dim : 2 or 3
@@ -297,8 +304,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
     def accelerations(x, v, volume, inv_theta2, p_over_theta2, rho, phase, normal, nhat, mask,
-                      n_owned, offsets, nbr, n_support_nbr, longest, length, periodic, inv_h, c_norm,
-                      eta2, mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
+                      n_liquid, n_owned, offsets, nbr, n_support_nbr, longest, length, periodic,
+                      inv_h, c_norm, eta2, mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
         hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
@@ -330,29 +337,49 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                 pta = p_over_theta2[a]
                 pha = phase[a]
                 curv = use_st and mask[a]
-                for i in range(m):
-                    b = nbr[k0 + i]
-                    dx, dy, dz, r2 = sx[i], sy[i], sz[i], sr2[i]
-                    wab, fab = sw[i], sf[i]
-                    itb2 = inv_theta2[b]
-                    coef = pressure_pair(pta, p_over_theta2[b], fab)
-                    if use_iface:
-                        if phase[b] != pha:
-                            coef += interface_pair(epsilon, ita2, itb2, fab)
-                    ax += coef * dx
-                    ay += coef * dy
-                    az += coef * dz
-                    if use_visc:
-                        cv = viscous_pair(mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2)
-                        ax += cv * (v[a, 0] - v[b, 0])
-                        ay += cv * (v[a, 1] - v[b, 1])
-                        if dim3:
-                            az += cv * (v[a, 2] - v[b, 2])
-                    if curv:
-                        if mask[b]:
-                            dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)
-                            div += dd
-                            wsum += ww
+                nl = n_liquid[a]
+                if not curv and (nl == 0 or nl == offsets[a + 1] - k0):
+                    # one phase within 2h + skin and no curvature: eq. 2.20 has no pair
+                    # and mu_ab is mu_aa, so the pair loop reads no phase (fewer gathers)
+                    mu_aa = mu_ab[pha, pha]
+                    for i in range(m):
+                        b = nbr[k0 + i]
+                        dx, dy, dz, r2 = sx[i], sy[i], sz[i], sr2[i]
+                        fab = sf[i]
+                        coef = pressure_pair(pta, p_over_theta2[b], fab)
+                        ax += coef * dx
+                        ay += coef * dy
+                        az += coef * dz
+                        if use_visc:
+                            cv = viscous_pair(mu_aa, ita2, inv_theta2[b], fab, r2, eta2)
+                            ax += cv * (v[a, 0] - v[b, 0])
+                            ay += cv * (v[a, 1] - v[b, 1])
+                            if dim3:
+                                az += cv * (v[a, 2] - v[b, 2])
+                else:
+                    for i in range(m):
+                        b = nbr[k0 + i]
+                        dx, dy, dz, r2 = sx[i], sy[i], sz[i], sr2[i]
+                        wab, fab = sw[i], sf[i]
+                        itb2 = inv_theta2[b]
+                        coef = pressure_pair(pta, p_over_theta2[b], fab)
+                        if use_iface:
+                            if phase[b] != pha:
+                                coef += interface_pair(epsilon, ita2, itb2, fab)
+                        ax += coef * dx
+                        ay += coef * dy
+                        az += coef * dz
+                        if use_visc:
+                            cv = viscous_pair(mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2)
+                            ax += cv * (v[a, 0] - v[b, 0])
+                            ay += cv * (v[a, 1] - v[b, 1])
+                            if dim3:
+                                az += cv * (v[a, 2] - v[b, 2])
+                        if curv:
+                            if mask[b]:
+                                dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)
+                                div += dd
+                                wsum += ww
                 inv_m = 1.0 / mass[pha]
                 acc[a, 0] = ax * inv_m
                 acc[a, 1] = ay * inv_m
