@@ -400,7 +400,36 @@ def _start(case, slabs, run_dir, overwrite, restart):
             f"--restart: checkpoint {path!r} was written with other derived values ("
             + "; ".join(changed) + "): the rules that derive them have changed since; "
             "start the run afresh (--overwrite) or set the values explicitly")
-    return Simulation(case, slabs, init=init, state=state), path
+    sim = Simulation(case, slabs, init=init, state=state)
+    if old.time.output_every != case.time.output_every:
+        _follow_new_cadence(sim, old.time.output_every, run_dir, s)
+    return sim, path
+
+
+def _follow_new_cadence(sim, old_every, run_dir, slabs):
+    """A restart with another ``time.output_every``: the checkpoint's ``n_out``
+    counts the old cadence's outputs, so the next output time ``n_out * every``
+    could lie behind t and the first step would be negative. Continue with the
+    new cadence's first output after t, unless that would overwrite snapshots
+    already in the run directory."""
+    t_c = sim.case.derived.t_c
+    every = sim.case.time.output_every               # in t+, as driver.OutputTimes gets it * t_c
+    n_new = int(math.floor(sim.t / (every * t_c) * (1 + driver.TIME_EPS))) + 1
+    clash = None
+    if slabs.is_root():
+        clash = [os.path.basename(f) for f in snapshot.list_snapshots(run_dir)
+                 if int(os.path.basename(f)[5:11]) >= n_new]
+    clash = slabs.root_decides(clash)
+    if clash:
+        raise checkpoint.CheckpointError(
+            f"--restart: time.output_every changed from {old_every:g} to {every:g}, and the new "
+            f"cadence would overwrite {len(clash)} snapshot(s) of this run directory from "
+            f"{clash[0]} on; restart in a fresh output.dir (copy the checkpoint into its "
+            f"checkpoints/) or keep time.output_every = {old_every:g}")
+    if slabs.is_root():
+        log.info("restart with time.output_every %g (the checkpoint's: %g): snapshot %d next, at t+ %.4f",
+                 every, old_every, n_new, min(n_new * every, sim.case.time.end))
+    sim.n_out = n_new
 
 
 class Outputs:

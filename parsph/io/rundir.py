@@ -89,11 +89,26 @@ class StatsWriter:
 
 
 def require_existing(run_dir, comm):
-    """A restart continues a run directory that must exist."""
+    """A restart continues a run directory that must exist.
+
+    Its ``snapshots/`` is made if missing (a checkpoint copied into a fresh
+    directory to branch a run): the first snapshot would otherwise fail deep in
+    parallel HDF5, after the run had already spent its time.
+    """
     comm = communicator(comm)
-    ok = comm.bcast(os.path.isdir(run_dir) if comm.Get_rank() == 0 else None, root=0)
-    if not ok:
-        raise RunDirError(f"--restart: run directory {run_dir!r} not found")
+    err = None
+    if comm.Get_rank() == 0:
+        if not os.path.isdir(run_dir):
+            err = f"--restart: run directory {run_dir!r} not found"
+        else:
+            try:
+                os.makedirs(os.path.join(run_dir, "snapshots"), exist_ok=True)
+            except OSError as exc:
+                err = (f"--restart: run directory {run_dir!r} cannot be written "
+                       f"({exc.strerror or exc}); choose a writable output.dir")
+    err = comm.bcast(err, root=0)
+    if err:
+        raise RunDirError(err)
 
 
 def write_summary(run_dir, summary, is_root):

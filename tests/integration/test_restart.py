@@ -3,6 +3,7 @@ import os
 
 import h5py
 import numpy as np
+import pytest
 from mpi4py import MPI
 
 from parsph.case import build_case
@@ -99,3 +100,28 @@ def test_restart_refuses_a_checkpoint_derived_under_other_rules(tmp_path):
     import pytest
     with pytest.raises(checkpoint.CheckpointError, match="other derived values.*sound_speed_l"):
         _run(tmp_path / "a", 80, restart="latest")
+
+
+def test_restart_from_a_checkpoint_copied_into_a_fresh_directory(tmp_path):
+    """A branch: only the checkpoint is copied over; the restart makes snapshots/
+    rather than failing at its first snapshot inside parallel HDF5."""
+    _run(tmp_path / "a", 40)
+    good = checkpoint.list_checkpoints(str(tmp_path / "a"))[-1]
+    (tmp_path / "b" / "checkpoints").mkdir(parents=True)
+    copied = tmp_path / "b" / "checkpoints" / os.path.basename(good)
+    copied.write_bytes(open(good, "rb").read())
+    case = build_case({**RAW, "time": {**RAW["time"], "max_steps": 60, "output_every": 1e-9},
+                       "output": {"dir": str(tmp_path / "b")}})
+    summary = run(case, Slabs(MPI.COMM_SELF, case), str(tmp_path / "b"), restart=str(copied))
+    assert summary["status"] == "completed" and summary["steps"] == 60
+    assert os.listdir(tmp_path / "b" / "snapshots")
+
+
+def test_restart_refuses_a_cadence_that_would_overwrite_snapshots(tmp_path):
+    raw = {**RAW, "time": {**RAW["time"], "max_steps": 30, "output_every": 1e-9},
+           "output": {"dir": str(tmp_path / "a")}}
+    case = build_case(raw)
+    run(case, Slabs(MPI.COMM_SELF, case), str(tmp_path / "a"), overwrite=True)
+    longer = build_case({**raw, "time": {**raw["time"], "max_steps": 40, "output_every": 5.0}})
+    with pytest.raises(checkpoint.CheckpointError, match="time.output_every changed from 1e-09 to 5"):
+        run(longer, Slabs(MPI.COMM_SELF, longer), str(tmp_path / "a"), restart="latest")

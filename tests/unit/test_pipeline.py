@@ -4,6 +4,7 @@ import pytest
 
 from parsph.case import build_case
 from parsph.stages import Pipeline
+
 from ..helpers import make_sim
 
 
