@@ -17,6 +17,7 @@ checkpoints (every N steps or M minutes), the signal stop (checkpoint, then
 stop), progress (every S seconds).
 """
 import logging
+import math
 import signal
 import threading
 import time
@@ -61,6 +62,11 @@ class OutputTimes:
 
     def next_after(self, n_done):
         return min(n_done * self.dt_out, self.t_end)
+
+    def n_done_at(self, t):
+        """Outputs of this cadence at or before ``t`` (0 included): the ``n_done``
+        whose next output lies after ``t``."""
+        return int(math.floor(t / self.dt_out * (1 + TIME_EPS))) + 1
 
 
 class Handler:

@@ -412,13 +412,13 @@ def _follow_new_cadence(sim, old_every, run_dir, slabs):
     could lie behind t and the first step would be negative. Continue with the
     new cadence's first output after t, unless that would overwrite snapshots
     already in the run directory."""
-    t_c = sim.case.derived.t_c
-    every = sim.case.time.output_every               # in t+, as driver.OutputTimes gets it * t_c
-    n_new = int(math.floor(sim.t / (every * t_c) * (1 + driver.TIME_EPS))) + 1
+    c, t_c = sim.case, sim.case.derived.t_c
+    every = c.time.output_every
+    n_new = driver.OutputTimes(every * t_c, c.time.end * t_c).n_done_at(sim.t)
     clash = None
     if slabs.is_root():
         clash = [os.path.basename(f) for f in snapshot.list_snapshots(run_dir)
-                 if int(os.path.basename(f)[5:11]) >= n_new]
+                 if snapshot.snapshot_index(f) >= n_new]
     clash = slabs.root_decides(clash)
     if clash:
         raise checkpoint.CheckpointError(
@@ -428,7 +428,7 @@ def _follow_new_cadence(sim, old_every, run_dir, slabs):
             f"checkpoints/) or keep time.output_every = {old_every:g}")
     if slabs.is_root():
         log.info("restart with time.output_every %g (the checkpoint's: %g): snapshot %d next, at t+ %.4f",
-                 every, old_every, n_new, min(n_new * every, sim.case.time.end))
+                 every, old_every, n_new, min(n_new * every, c.time.end))
     sim.n_out = n_new
 
 

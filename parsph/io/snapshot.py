@@ -37,6 +37,11 @@ def snapshot_path(run_dir, index):
     return os.path.join(run_dir, "snapshots", f"snap_{index:06d}.h5")
 
 
+def snapshot_index(path):
+    """The output index of a snapshot file (the inverse of :func:`snapshot_path`)."""
+    return int(os.path.basename(path)[len("snap_"):-len(".h5")])
+
+
 def _write_rows(dset, offset, arr):
     """This rank's rows; a rank with none still joins the collective write."""
     if len(arr):

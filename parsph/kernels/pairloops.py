@@ -266,6 +266,22 @@ def _curvature_pair(nhat, a, b, dx, dy, dz, w, f, volume, dim3):
     return dot * f * vb, w * vb
 
 
+@njit(inline="always", cache=True)
+def _momentum_add(ax, ay, az, coef, dx, dy, dz, viscous, mu, ita2, itb2, fab, r2, eta2, v, a, b, dim3):
+    """(ax, ay, az) plus one pair's pressure (+ interface) term along r_ab and, if
+    ``viscous``, its viscous term along u_ab (eqs. 2.9, 2.10, 2.20), in that order."""
+    ax += coef * dx
+    ay += coef * dy
+    az += coef * dz
+    if viscous:
+        cv = viscous_pair(mu, ita2, itb2, fab, r2, eta2)
+        ax += cv * (v[a, 0] - v[b, 0])
+        ay += cv * (v[a, 1] - v[b, 1])
+        if dim3:
+            az += cv * (v[a, 2] - v[b, 2])
+    return ax, ay, az
+
+
 @lru_cache(maxsize=None)
 def make_accelerations(dim, viscous, surface_tension, interface, weighted=False):
     """Stages 4 and 5 fused: kappa (eq. 2.18) and du/dt from eqs. 2.9 (+2.10) (+2.19) (+2.20).
@@ -344,18 +360,10 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                     mu_aa = mu_ab[pha, pha]
                     for i in range(m):
                         b = nbr[k0 + i]
-                        dx, dy, dz, r2 = sx[i], sy[i], sz[i], sr2[i]
-                        fab = sf[i]
+                        fab, r2 = sf[i], sr2[i]
                         coef = pressure_pair(pta, p_over_theta2[b], fab)
-                        ax += coef * dx
-                        ay += coef * dy
-                        az += coef * dz
-                        if use_visc:
-                            cv = viscous_pair(mu_aa, ita2, inv_theta2[b], fab, r2, eta2)
-                            ax += cv * (v[a, 0] - v[b, 0])
-                            ay += cv * (v[a, 1] - v[b, 1])
-                            if dim3:
-                                az += cv * (v[a, 2] - v[b, 2])
+                        ax, ay, az = _momentum_add(ax, ay, az, coef, sx[i], sy[i], sz[i], use_visc, mu_aa,
+                                                   ita2, inv_theta2[b], fab, r2, eta2, v, a, b, dim3)
                 else:
                     for i in range(m):
                         b = nbr[k0 + i]
@@ -366,15 +374,9 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                         if use_iface:
                             if phase[b] != pha:
                                 coef += interface_pair(epsilon, ita2, itb2, fab)
-                        ax += coef * dx
-                        ay += coef * dy
-                        az += coef * dz
-                        if use_visc:
-                            cv = viscous_pair(mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2)
-                            ax += cv * (v[a, 0] - v[b, 0])
-                            ay += cv * (v[a, 1] - v[b, 1])
-                            if dim3:
-                                az += cv * (v[a, 2] - v[b, 2])
+                        ax, ay, az = _momentum_add(ax, ay, az, coef, dx, dy, dz, use_visc,
+                                                   mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2,
+                                                   v, a, b, dim3)
                         if curv:
                             if mask[b]:
                                 dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)

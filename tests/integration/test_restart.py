@@ -97,7 +97,6 @@ def test_restart_refuses_a_checkpoint_derived_under_other_rules(tmp_path):
         stored = yaml.safe_load(fh.attrs["case"])
         stored["derived"]["sound_speed_l"] *= 0.9
         fh.attrs["case"] = yaml.safe_dump(stored)
-    import pytest
     with pytest.raises(checkpoint.CheckpointError, match="other derived values.*sound_speed_l"):
         _run(tmp_path / "a", 80, restart="latest")
 
