@@ -22,10 +22,55 @@ def default_path():
     return os.path.join(HERE, "runs", f"{day}-{commit}.json")
 
 
+def cpu():
+    """The processor: its model name, vendor family/model numbers and widest
+    vector extension. Speeds measured on different processors are not
+    comparable, and a shared host's processor can change between days."""
+    info = {}
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                k, _, v = line.partition(":")
+                k = k.strip()
+                if k in ("model name", "cpu family", "model", "flags") and k not in info:
+                    info[k] = v.strip()
+                if len(info) == 4:
+                    break
+    except OSError:
+        pass
+    flags = set(info.get("flags", "").split())
+    simd = next((f for f in ("avx512f", "avx2", "avx", "sse4_2") if f in flags), "unknown")
+    try:
+        import llvmlite.binding as llvm
+        target = llvm.get_host_cpu_name()
+    except Exception:                   # llvmlite is numba's; absent only outside the venv
+        target = "unknown"
+    return {"model_name": info.get("model name", "unknown"),
+            "family_model": f"{info.get('cpu family', '?')}/{info.get('model', '?')}",
+            "widest_simd": simd, "llvm_target": target}
+
+
+def machine():
+    """Cores, processor and library versions, for every record."""
+    import platform
+    import sys
+
+    import h5py
+    import mpi4py
+    import numba
+    import numpy as np
+    from mpi4py import MPI
+    return {"cpus": os.cpu_count(), "cpu": cpu(), "platform": platform.platform(),
+            "python": sys.version.split()[0], "numpy": np.__version__,
+            "numba": numba.__version__, "mpi4py": mpi4py.__version__,
+            "h5py": h5py.__version__, "mpi": MPI.Get_library_version().splitlines()[0]}
+
+
 def write_record(key, value, path=None):
     """Merge ``{key: value}`` into the dated record (``default_path``) and return its path.
 
-    The value is stamped with ``recorded_at`` (UTC). A second invocation on the
+    The value is stamped with ``recorded_at`` (UTC) and the record carries
+    :func:`machine` (kept per entry too when it differs). A second invocation on the
     same day and commit does not lose the first: an entry already under ``key``
     moves to ``earlier[key]`` (a list, oldest first) before the new one is written.
     """
@@ -38,9 +83,13 @@ def write_record(key, value, path=None):
             db = json.load(fh)
     if key in db:
         db.setdefault("earlier", {}).setdefault(key, []).append(db[key])
+    here = machine()
     if isinstance(value, dict):
         stamp = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         value = {**value, "recorded_at": stamp}
+        if db.get("machine", here) != here:
+            value["machine"] = here
+    db.setdefault("machine", here)
     db[key] = value
     with open(path, "w") as fh:
         json.dump(db, fh, indent=2)

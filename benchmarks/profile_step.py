@@ -9,7 +9,7 @@ Wraps the pair loops, the neighbour-list build (and its serial binning), the
 rebuild/refresh of the decomposition and the integrator pieces with timers
 (the code itself is not changed), runs the benchmark case of throughput.py
 or continues a developed flow from a checkpoint, and prints milliseconds per
-step for each piece (rank 0's times; max over ranks for the total), plus how
+step for each piece on each rank (max over ranks for the total), plus how
 often the Verlet list was rebuilt. ``--json`` prints one JSON line instead,
 for benchmarks/threads.py.
 """
@@ -90,9 +90,10 @@ def main():
     timers.instrument(sim)
     steps = args.steps or 3 * CASES[args.case]["steps"]
     wall, builds = run_steps(sim, steps)
+    pieces = {k: v / steps for k, v in timers.now.items()}
+    every = comm.gather(pieces, root=0)
     if comm.Get_rank() != 0:
         return
-    pieces = {k: v / steps for k, v in timers.now.items()}
     if args.json:
         print(json.dumps({"particles": sim.n_global, "ranks": comm.Get_size(),
                           "threads": numba.get_num_threads(), "steps": steps, "builds": builds,
@@ -100,11 +101,16 @@ def main():
         return
     print(f"{args.checkpoint or args.case}: {sim.n_global} particles, {comm.Get_size()} rank(s) x "
           f"{numba.get_num_threads()} thread(s), {steps} steps, {builds} neighbour builds")
-    accounted = 0.0
-    for k, v in sorted(pieces.items(), key=lambda kv: -kv[1]):
-        print(f"  {k:38s} {1e3 * v:8.3f} ms/step")
-        accounted += 0.0 if k.startswith("  of which") else v
-    print(f"  {'other':38s} {1e3 * (wall - accounted):8.3f} ms/step")
+    # one column per rank: a piece that differs between ranks makes the others
+    # wait at the next halo refresh or reduction (counted there)
+    accounted = [0.0] * len(every)
+    print(f"  {'ms/step, rank':38s}" + "".join(f"{r:>9d}" for r in range(len(every))))
+    for k, _ in sorted(pieces.items(), key=lambda kv: -kv[1]):
+        vals = [e.get(k, 0.0) for e in every]
+        print(f"  {k:38s}" + "".join(f"{1e3 * v:9.3f}" for v in vals))
+        for r, v in enumerate(vals):
+            accounted[r] += 0.0 if k.startswith("  of which") else v
+    print(f"  {'other':38s}" + "".join(f"{1e3 * (wall - a):9.3f}" for a in accounted))
     print(f"  {'total':38s} {1e3 * wall:8.3f} ms/step  "
           f"({sim.n_global / wall:.3g} particle-steps/s)")
 

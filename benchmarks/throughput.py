@@ -19,14 +19,11 @@ t+ ~ 2.6, where fast gas particles force a rebuild every few steps) for
 import argparse
 import json
 import os
-import platform
 import resource
 import statistics
-import sys
 import time
 
 import _out
-import numpy as np
 import yaml
 from mpi4py import MPI
 
@@ -121,15 +118,10 @@ def main():
                   f"{r['peak_rss_bytes_per_particle']:.0f} B/particle",
                   flush=True)
     if comm.Get_rank() == 0:
-        import h5py
-        import mpi4py
         args.out = args.out or _out.default_path()
         db = json.load(open(args.out)) if os.path.exists(args.out) else {}
         db.setdefault("runs", {}).setdefault(key, {}).update(results)
-        db["machine"] = {"cpus": os.cpu_count(), "platform": platform.platform(),
-                         "python": sys.version.split()[0], "numpy": np.__version__,
-                         "numba": numba.__version__, "mpi4py": mpi4py.__version__,
-                         "h5py": h5py.__version__, "mpi": MPI.Get_library_version().splitlines()[0]}
+        db["machine"] = _out.machine()
         with open(args.out, "w") as fh:
             json.dump(db, fh, indent=2)
 
