@@ -23,31 +23,14 @@ def default_path():
 
 
 def cpu():
-    """The processor: its model name, vendor family/model numbers and widest
-    vector extension. Speeds measured on different processors are not
-    comparable, and a shared host's processor can change between days."""
-    info = {}
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                k, _, v = line.partition(":")
-                k = k.strip()
-                if k in ("model name", "cpu family", "model", "flags") and k not in info:
-                    info[k] = v.strip()
-                if len(info) == 4:
-                    break
-    except OSError:
-        pass
-    flags = set(info.get("flags", "").split())
-    simd = next((f for f in ("avx512f", "avx2", "avx", "sse4_2") if f in flags), "unknown")
+    """The processor (:func:`parsph.host.cpu`) and the LLVM target Numba compiles for."""
+    from parsph.host import cpu as processor
     try:
         import llvmlite.binding as llvm
         target = llvm.get_host_cpu_name()
     except Exception:                   # llvmlite is numba's; absent only outside the venv
         target = "unknown"
-    return {"model_name": info.get("model name", "unknown"),
-            "family_model": f"{info.get('cpu family', '?')}/{info.get('model', '?')}",
-            "widest_simd": simd, "llvm_target": target}
+    return {**processor(), "llvm_target": target}
 
 
 def machine():

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import yaml
 
-from . import __version__, driver
+from . import __version__, driver, host
 from .case import STABLE_NUMBERS, build_case, derived_changes
 from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
@@ -617,7 +617,8 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
         "array_bytes_per_rank_max": int(s.max([sum(sim.memory_bytes().values())])[0]),
         "timers_seconds": {k: float(s.max([v])[0]) for k, v in sim.timers.items()},
         "snapshot_bytes": io_bytes, "snapshot_write_seconds": io_seconds,
-        "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status})
+        "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status,
+        "nodes": host.nodes(s.allgather_objects(host.this_node()))})
     summary.update(sim.accuracy())
     if restart_path:
         summary["restarted_from"] = restart_path

@@ -33,6 +33,10 @@ drop: {{radius: 0.25}}
                 "particle_steps_per_second", "status"):
         assert key in summary
     assert summary["status"] == "completed" and summary["t_end_plus"] == pytest.approx(0.05)
+    # where the throughput was measured: one node holding the one rank, its processor named
+    (node,) = summary["nodes"]
+    assert node["ranks"] == [0] and node["cores"] == os.cpu_count()
+    assert set(node["cpu"]) == {"model_name", "family_model", "widest_simd"}
     assert "derived" in (run / "case.yaml").read_text()
     header = (run / "stats.csv").read_text().splitlines()[0].split(",")
     for col in ("step", "t", "t_plus", "dt", "kinetic_energy", "max_density_error_liquid",
