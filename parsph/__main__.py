@@ -35,6 +35,10 @@ def _parser():
                            help="size a job of C cores: the ranks x threads split the model runs fastest")
             p.add_argument("--threads", type=int, default=1, metavar="T", help="Numba threads per rank")
             p.add_argument("--nodes", type=int, default=1, metavar="K", help="nodes (for node-hours)")
+            p.add_argument("--measure", type=int, nargs="?", const=10, default=None, metavar="STEPS",
+                           help="time STEPS (default 10) steps of the case's lattice on one core of "
+                                "this machine and plan with that cost instead of the built-in one; "
+                                "run it on a node of the kind the job will use")
         if name == "run":
             p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
             p.add_argument("--restart", metavar="latest|auto|FILE",
@@ -87,20 +91,29 @@ def main(argv=None):
             print("parsph: error: give --ranks N [--threads T] or --cores C, not both", file=sys.stderr)
             return 2
         bad = [f"--{k} {v}" for k, v in (("ranks", args.ranks), ("cores", args.cores),
-                                           ("threads", args.threads), ("nodes", args.nodes))
+                                           ("threads", args.threads), ("nodes", args.nodes),
+                                           ("measure", args.measure))
                if v is not None and v < 1]
         if bad:
             print(f"parsph: error: {', '.join(bad)}: each must be a positive integer", file=sys.stderr)
             return 2
+        cost = None
+        if args.measure is not None:
+            from .calibrate import lattice_cost
+            from .plan import COST
+            cost, timed = lattice_cost(case, args.measure)
+            print(f"measured on this machine: {cost:.3g} s per particle-step on one core "
+                  f"({args.measure} steps of the lattice at L/h = {timed.resolution.L_over_h:g}; "
+                  f"built-in COST {COST[case.dim]:.3g}, {COST[case.dim] / cost:.2f}x that)")
         if args.cores is not None:
-            p = recommend(case, args.cores, args.nodes)
+            p = recommend(case, args.cores, args.nodes, cost)
             if p is None:
                 print(f"parsph: error: --cores {args.cores} on --nodes {args.nodes}: no split "
                       "into ranks x threads fits the case's rank limit", file=sys.stderr)
                 return 2
             print(f"recommended for {args.cores} cores: {p['ranks']} ranks x {p['threads']} threads")
         else:
-            p = plan(case, args.ranks, args.threads, args.nodes)
+            p = plan(case, args.ranks, args.threads, args.nodes, cost)
         print("\n".join(report(p)))
         return 0
     if args.command == "compile":

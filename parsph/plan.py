@@ -85,7 +85,7 @@ def thread_factor(dim, threads):
     return (1 - m["serial"]) / (threads * m["efficiency"]) + m["serial"]
 
 
-def recommend(case, cores, nodes=1):
+def recommend(case, cores, nodes=1, cost=None):
     """The plan of the ranks x threads split of ``cores`` that the model runs
     fastest: threads divide the cores of a node, ranks stay within the rank limit."""
     per_node = max(1, cores // nodes)
@@ -93,7 +93,7 @@ def recommend(case, cores, nodes=1):
     for threads in range(1, per_node + 1):
         if per_node % threads or cores % threads:
             continue
-        p = plan(case, cores // threads, threads, nodes)
+        p = plan(case, cores // threads, threads, nodes, cost)
         if p["ranks"] > p["rank_limit"]:
             continue
         if best is None or p["wall_seconds"] < best["wall_seconds"]:
@@ -101,8 +101,10 @@ def recommend(case, cores, nodes=1):
     return best
 
 
-def plan(case, ranks, threads=1, nodes=1):
-    """The model of module doc, as a dict."""
+def plan(case, ranks, threads=1, nodes=1, cost=None):
+    """The model of module doc, as a dict. ``cost``: seconds per owned-or-ghost
+    particle-step on one core in place of :data:`COST` (``plan --measure``,
+    :mod:`parsph.calibrate`)."""
     d = case.derived
     halo = 2 * d.h + d.skin
     limit = max(1, int(math.floor(d.L / halo * (1 + 1e-12))))
@@ -122,7 +124,8 @@ def plan(case, ranks, threads=1, nodes=1):
     dt = float(min(limits))
     t_end = case.time.end * d.t_c
     steps = t_end / dt
-    per_step_lattice = (planes_max * plane + ghosts) * COST[dim] * thread_factor(dim, threads)
+    per_core = COST[dim] if cost is None else cost
+    per_step_lattice = (planes_max * plane + ghosts) * per_core * thread_factor(dim, threads)
     per_step_compute = per_step_lattice / DEVELOPED[dim]
     weighted = csf_terms(case)[1]
     halo_bytes = ghosts * _ghost_bytes(dim, weighted)
@@ -150,6 +153,7 @@ def plan(case, ranks, threads=1, nodes=1):
         # on the initial lattice (few rebuilds): what benchmarks/plan_check.py measures
         "seconds_per_step_lattice": per_step_lattice + per_step_comm,
         "node_hours": wall / 3600 * nodes, "warnings": warnings,
+        "cost_per_particle_step": per_core, "cost_measured": cost is not None,
     }
 
 
@@ -173,6 +177,7 @@ def report(p):
         f"steps: {p['steps']:,.0f} (dt {p['dt_start']:.3g} at the start, {p['binding_limit']} limit; "
         "a lower bound: fast flows shorten dt)",
         f"estimate: {p['seconds_per_step']:.3g} s per step, wall {p['wall_seconds'] / 3600:.3g} h, "
-        f"{p['node_hours']:.3g} node-hours (model: parsph/plan.py COST, DEVELOPED, NETWORK, THREADS)",
+        f"{p['node_hours']:.3g} node-hours (model: parsph/plan.py "
+        f"{'the measured cost' if p['cost_measured'] else 'COST'}, DEVELOPED, NETWORK, THREADS)",
     ]
     return lines + [f"WARNING: {w}" for w in p["warnings"]]

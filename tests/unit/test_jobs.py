@@ -78,3 +78,30 @@ def test_plan_cores_recommends_the_fastest_feasible_split():
     r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, "cases", "rp3d_L128.yaml"),
                         "--cores", "8", "--ranks", "8"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and "not both" in r.stderr
+
+
+def test_plan_measure_times_the_case_here_and_plans_with_that_cost():
+    from parsph.calibrate import CAP, capped_copy, lattice_cost
+    from parsph.plan import COST
+
+    case = load_case(os.path.join(ROOT, "cases", "rp2d_L64.yaml"), ["resolution.L_over_h=24"])
+    cost, timed = lattice_cost(case, steps=2)
+    assert timed is case
+    # a real timing of the real kernels: within a factor 20 of the built-in 2D cost either way
+    assert COST[2] / 20 < cost < 20 * COST[2]
+    # on one rank (no communication term) the planned step is linear in the cost
+    base, scaled = plan(case, 1, cost=cost), plan(case, 1, cost=2 * cost)
+    assert scaled["cost_measured"] and not plan(case, 1)["cost_measured"]
+    assert scaled["seconds_per_step"] == pytest.approx(2 * base["seconds_per_step"], rel=1e-12)
+    assert base["cost_per_particle_step"] == cost
+    # larger cases are timed at the cap, one process holding them
+    big = load_case(os.path.join(ROOT, "cases", "rp3d_L128.yaml"))
+    assert capped_copy(big).resolution.L_over_h == CAP[3] and capped_copy(big).dim == 3
+    r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, "cases", "rp2d_L64.yaml"),
+                        "--set", "resolution.L_over_h=24", "--ranks", "2", "--measure", "2"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert "measured on this machine" in r.stdout and "the measured cost" in r.stdout
+    r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, "cases", "rp2d_L64.yaml"),
+                        "--ranks", "2", "--measure", "0"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "--measure 0" in r.stderr
