@@ -34,9 +34,13 @@ from .stages import csf_terms
 # thread, initial lattice: 2D L/h = 128 at 2.03e6, 3D L/h = 32 at 8.1e5
 # particle-steps/s over both cores, ghosts included in the work)
 COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
-# developed flows rebuild the neighbour lists more often: measured 0.79 (2D) and
-# 0.43 (3D) of the lattice throughput
-DEVELOPED = {2: 0.79, 3: 0.43}
+# developed flows rebuild the neighbour lists more often: a whole run of the
+# shipped case at the defaults (rebuilds, snapshots and checkpoints included)
+# against ``plan --measure``'s lattice cost on the same host, 2 ranks x 1 thread
+# (docs/performance.md, "The model against whole runs"): 0.87 for 2D L/h = 128
+# to t+ 2 and 0.80 for 3D L/h = 32 to t+ 5.6; the tensile floor calms the gas,
+# which had made it 0.43 in 3D
+DEVELOPED = {2: 0.87, 3: 0.80}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # a step on T threads takes t1 ((1 - serial) / (T efficiency) + serial): serial is the
 # share of a one-thread step outside the Numba-threaded loops (ghost path, net CSF
