@@ -2,7 +2,7 @@
 
 :data:`parsph.plan.COST` was measured on the 2-core development host, and a
 node of a cluster (or the same shared host on another day) can run a step
-1.4-2.3 times faster or slower (docs/performance.md). Run ``plan --measure``
+1.4 times faster or slower (docs/performance.md). Run ``plan --measure``
 on a node of the kind the job will use: :func:`lattice_cost` times a few
 steps of the case on one core, from its initial lattice, at a resolution
 capped so that one process holds it (:data:`CAP`), and returns seconds per
@@ -15,9 +15,9 @@ import time
 
 from .case import build_case
 
-# the largest L/h timed (the cost per particle-step is nearly independent of
-# the size once the lists no longer fit the caches; the shipped 2D L/h = 64-256
-# lattices ran within 6 % of each other in benchmarks/throughput.py)
+# the largest L/h timed: one process must hold the copy, and the cost is per
+# particle-step, so a larger case scales it by its particle count (the model's
+# assumption for COST too)
 CAP = {2: 128, 3: 32}
 WARMUP = 3
 

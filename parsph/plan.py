@@ -14,7 +14,8 @@ A model of one run on N slabs, from the case alone (no MPI, nothing runs):
 * the number of steps from the time-step limits at the start (the flow's
   speed adds to the acoustic limit as it develops, so it is a lower bound);
 * wall time and node-hours from per-particle-step costs measured by
-  ``make bench`` on a 2-core workstation (:data:`COST`) and network latency
+  ``make bench`` on a 2-core workstation (:data:`COST`; ``plan --measure``
+  times them on the machine it runs on, :mod:`parsph.calibrate`) and network latency
   and bandwidth parameters (:data:`NETWORK`); threads inside a rank follow
   Amdahl's law with the serial share of a step and the efficiency of the
   threaded pair loops measured by ``benchmarks/threads.py`` (:data:`THREADS`);
@@ -38,8 +39,8 @@ COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
 # shipped case at the defaults (rebuilds, snapshots and checkpoints included)
 # against ``plan --measure``'s lattice cost on the same host, 2 ranks x 1 thread
 # (docs/performance.md, "The model against whole runs"): 0.87 for 2D L/h = 128
-# to t+ 2 and 0.80 for 3D L/h = 32 to t+ 5.6; the tensile floor calms the gas,
-# which had made it 0.43 in 3D
+# to t+ 2 and 0.80 for 3D L/h = 32 to t+ 5.6 (the 0.43 measured in 3D before
+# the tensile floor calmed the gas no longer holds)
 DEVELOPED = {2: 0.87, 3: 0.80}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # a step on T threads takes t1 ((1 - serial) / (T efficiency) + serial): serial is the
