@@ -10,10 +10,9 @@ owned-or-ghost particle-step, the unit of ``COST``. The planner's developed-flow
 factor (``DEVELOPED``) still applies on top: the lattice rebuilds the lists
 less often than a developed flow.
 """
-import copy
 import time
 
-from .case import build_case
+from .case import apply_overrides, build_case
 
 # the largest L/h timed: one process must hold the copy, and the cost is per
 # particle-step, so a larger case scales it by its particle count (the model's
@@ -27,9 +26,7 @@ def capped_copy(case):
     cap = CAP[case.dim]
     if case.resolution.L_over_h <= cap:
         return case
-    raw = copy.deepcopy(case.raw)
-    raw["resolution"]["L_over_h"] = cap
-    return build_case(raw)
+    return build_case(apply_overrides(case.raw, [f"resolution.L_over_h={cap}"]))
 
 
 def lattice_cost(case, steps=10):

@@ -414,7 +414,8 @@ def _follow_new_cadence(sim, old_every, run_dir, slabs):
     already in the run directory."""
     c, t_c = sim.case, sim.case.derived.t_c
     every = c.time.output_every
-    n_new = driver.OutputTimes(every * t_c, c.time.end * t_c).n_done_at(sim.t)
+    times = driver.OutputTimes(every * t_c, c.time.end * t_c)
+    n_new = times.n_done_at(sim.t)
     clash = None
     if slabs.is_root():
         clash = [os.path.basename(f) for f in snapshot.list_snapshots(run_dir)
@@ -428,7 +429,7 @@ def _follow_new_cadence(sim, old_every, run_dir, slabs):
             f"checkpoints/) or keep time.output_every = {old_every:g}")
     if slabs.is_root():
         log.info("restart with time.output_every %g (the checkpoint's: %g): snapshot %d next, at t+ %.4f",
-                 every, old_every, n_new, min(n_new * every, c.time.end))
+                 every, old_every, n_new, times.next_after(n_new) / t_c)
     sim.n_out = n_new
 
 
