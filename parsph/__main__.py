@@ -225,7 +225,19 @@ def _post_lines(results):
     if "breakup_time_plus" not in results:
         return out
     tb = results["breakup_time_plus"]
-    out.append(f"break-up t+ {tb:.3f}" if tb is not None else "break-up: none in the snapshots")
+    if tb is None:
+        out.append("break-up: none in the snapshots")
+    else:
+        res = results.get("breakup_time_resolution_plus")
+        line = f"break-up t+ {tb:.3f}" + (f" (snapshots every {res:.3g} t+)" if res else "")
+        if results.get("breakup_reading"):
+            line += (f", {results['breakup_reading'].replace('_', ' ')}: the thread was "
+                     f"{results['breakup_thread_radius_over_h']:.2f} h thick one snapshot before")
+        out.append(line)
+    pinch = results.get("particles_pinch_time_plus")
+    if "particles_pinch_time_plus" in results:
+        out.append(f"particles' pinch (no liquid particle across the neck) t+ {pinch:.3f}"
+                   if pinch is not None else "particles' pinch: the particles still connect")
     scale = results.get("ligament_at_particle_scale") or {}
     if scale.get("kernel_scale_t_plus") is not None:
         out.append(f"ligament at the smoothing length (h = {scale['h_over_r0']:.3g} r0) "

@@ -22,6 +22,7 @@ import yaml
 
 from .kernels.wendland import lattice_number_density
 from .physics.eos import gas_sound_speed, sound_speed_rule, sound_speed_terms, tensile_floor
+from .physics.transport import transport_background_pressure
 from .scenes import SCENE_MODULES
 from .schema import REQUIRED, CaseError, Key, nonnegative, positive, validate_block
 
@@ -73,9 +74,12 @@ SCHEMA: dict = {
         "density_error_target": Key("float", 0.01, lambda v: 0 < v <= 0.2,
                                     "in (0, 0.2] (relative density fluctuation; the paper's 1 % = 0.01)"),
         "background_pressure": Key("float", None, nonnegative,
-                                   ">= 0, or null: the tensile floor of the rule's sound speed, or of a "
-                                   "softer given one (two phases; else 0)",
+                                   ">= 0, or null: rho_l s_max^2 / 16 in the transport velocity; in eq. "
+                                   "2.12 the tensile floor of the rule's sound speed, or of a softer "
+                                   "given one (two phases; else 0)",
                                    nullable=True),
+        # where p_b acts: the transport velocity (Adami, Hu & Adams 2013) or eq. 2.12
+        "background_pressure_acts": Key("str", "transport", choices=("transport", "momentum")),
         "csf_zero_net_force": Key("bool", True),
         "surface_tension_form": Key("str", "paper", choices=("paper", "density_weighted")),
     },
@@ -135,6 +139,7 @@ class Flow:
     sound_speed_g: float | None
     density_error_target: float
     background_pressure: float | None
+    background_pressure_acts: str
     csf_zero_net_force: bool
     surface_tension_form: str
 
@@ -195,7 +200,8 @@ class Derived:
     density_error_target: float   # flow.density_error_target, what every run is checked against
     sound_speed_rule: str         # the binding term of the rule, or 'flow.sound_speed_l'
     sound_speed_terms: dict       # each term's lower bound on s_l (physics/eos.py)
-    background_pressure: float    # p_b of eq. 2.12: flow.background_pressure or the tensile floor
+    background_pressure: float    # p_b: flow.background_pressure or its rule (where it acts: below)
+    background_pressure_acts: str  # 'transport' (the advection velocity only) or 'momentum' (eq. 2.12)
     capillary_pressure: float     # the largest capillary pressure the rule covers
     lattice_offset: float         # transverse shift of the lattice (scenes/lattice.py)
     liquid_volume: float          # the lattice's initial liquid volume (area in 2D)
@@ -287,6 +293,7 @@ def load_case(path, overrides=()):
 # those runs used instead (the background pressure was flow.background_pressure)
 LEGACY_DERIVED = {
     "background_pressure": lambda stored: (stored.get("flow") or {}).get("background_pressure") or 0.0,
+    "background_pressure_acts": lambda stored: "momentum",
 }
 
 
@@ -400,7 +407,12 @@ def derive(scene, dim, res, flow, params):
         B_g = B
     theta0 = lattice_number_density(dim, h, dr)
     p_b = flow["background_pressure"]
-    if p_b is None and two_phase:
+    acts = flow["background_pressure_acts"]
+    if p_b is None and acts == "transport":
+        # Adami et al.'s shift per step at the acoustic step of the fastest phase,
+        # the same for both phases (why: physics/transport.py)
+        p_b = transport_background_pressure(rho_l, max(s_l, s_g))
+    elif p_b is None and two_phase:
         # the rule's sound speed without the start's transient, or a given softer
         # one (why: tensile_floor)
         s_flow = sound_speed_rule({k: v for k, v in terms.items() if k != "transient"})[0]
@@ -418,5 +430,6 @@ def derive(scene, dim, res, flow, params):
                    velocity_scale=sc["velocity_scale"], two_phase=two_phase,
                    skin=SKIN_OVER_H * h, density_error_target=target,
                    sound_speed_rule=rule, sound_speed_terms=terms, background_pressure=p_b,
+                   background_pressure_acts=acts,
                    capillary_pressure=sc["capillary_pressure"],
                    lattice_offset=sc["lattice_offset"], liquid_volume=sc["liquid_volume"])

@@ -179,3 +179,14 @@ def drift(x, v, dt):
     for a in prange(x.shape[0]):
         for d in range(x.shape[1]):
             x[a, d] += dt * v[a, d]
+
+
+@njit(parallel=True, cache=True)
+def drift_transport(x, v, acc_tv, dt):
+    """x += dt (v + dt/2 a~): the drift with the transport velocity v~ of
+    :mod:`parsph.physics.transport` (Adami et al. 2013; v is v^{n+1/2} here,
+    a~ that of the last force evaluation), threaded."""
+    half = 0.5 * dt
+    for a in prange(x.shape[0]):
+        for d in range(x.shape[1]):
+            x[a, d] += dt * (v[a, d] + half * acc_tv[a, d])

@@ -9,7 +9,9 @@ from numba import njit, prange
 
 # The one table of the fields that travel with a particle and their dtypes:
 # migration packs them, checkpoints write them, a restart reads them.
-CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64,
+# acc_tv: a~ of the transport velocity (physics/transport.py), which the next
+# step's drift needs, like acc its kick
+CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64, "acc_tv": np.float64,
            "phase": np.int8, "id": np.int64, "x_build": np.float64}
 # what a new ghost copies from its owner (the halo exchange at a rebuild)
 GHOST = ("x", "v", "phase", "id")
@@ -22,7 +24,7 @@ STAGE = {"theta": np.float64, "volume": np.float64, "rho": np.float64, "p": np.f
          "color": np.float64,
          "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64,
          "acc_st": np.float64}
-VECTOR = {"x", "v", "acc", "normal", "nhat", "acc_st", "x_build"}
+VECTOR = {"x", "v", "acc", "acc_tv", "normal", "nhat", "acc_st", "x_build"}
 DTYPES = {**CARRIED, **STAGE}
 
 
@@ -70,7 +72,7 @@ def gather_rows(src, index, out, col, shift, shifted):
 class Particles:
     """Arrays of one rank's particles; ``n_owned`` first, then ghosts."""
 
-    def __init__(self, dim, x, v, phase, ids, acc=None, x_build=None):
+    def __init__(self, dim, x, v, phase, ids, acc=None, x_build=None, acc_tv=None):
         self.dim = dim
         self.n_owned = len(x)
         self.x = np.ascontiguousarray(x, np.float64)
@@ -78,6 +80,8 @@ class Particles:
         self.phase = np.ascontiguousarray(phase, np.int8)
         self.id = np.ascontiguousarray(ids, np.int64)
         self.acc = np.zeros_like(self.x) if acc is None else np.ascontiguousarray(acc, np.float64)
+        self.acc_tv = (np.zeros_like(self.x) if acc_tv is None
+                       else np.ascontiguousarray(acc_tv, np.float64))
         # positions at the last neighbour-list build (owned only): the Verlet test
         self.x_build = self.x.copy() if x_build is None else np.ascontiguousarray(x_build, np.float64)
         self._alloc_stage(self.n_owned)
@@ -99,8 +103,9 @@ class Particles:
         for name in GHOST:
             own = getattr(self, name)[:n]
             setattr(self, name, np.ascontiguousarray(np.concatenate([own, carried[name]])))
-        self.acc = np.ascontiguousarray(np.concatenate(
-            [self.acc[:n], np.zeros((len(carried["x"]), self.dim))]))
+        for name in ("acc", "acc_tv"):      # owned only; ghosts get zero rows
+            setattr(self, name, np.ascontiguousarray(np.concatenate(
+                [getattr(self, name)[:n], np.zeros((len(carried["x"]), self.dim))])))
         self._alloc_stage(self.n_total)
 
     def drop_ghosts(self):

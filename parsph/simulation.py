@@ -15,7 +15,7 @@ import yaml
 
 from . import __version__, driver, host
 from .case import STABLE_NUMBERS, build_case, derived_changes
-from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
+from .integrator import TimeStep, choose, drift, drift_transport, kick, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
 from .particles import Particles
@@ -54,7 +54,8 @@ class Simulation:
         if init is None:
             init = build_particles(case, slabs.x_lo, slabs.x_hi)
         self.parts = Particles(case.dim, init["x"], init["v"], init["phase"], init["id"],
-                               acc=init.get("acc"), x_build=init.get("x_build"))
+                               acc=init.get("acc"), x_build=init.get("x_build"),
+                               acc_tv=init.get("acc_tv"))
         self.n_global = slabs.total(self.parts.n_owned)
         self.t = 0.0
         self.step = 0
@@ -280,7 +281,11 @@ class Simulation:
         t0 = time.perf_counter()
         n = p.n_owned
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
-        drift(p.x[:n], p.v[:n], dt)      # wrapped into the box at the next rebuild
+        # wrapped into the box at the next rebuild
+        if self.pipeline.transport:      # x moves with v~ = v + dt/2 a~ (physics/transport.py)
+            drift_transport(p.x[:n], p.v[:n], p.acc_tv[:n], dt)
+        else:
+            drift(p.x[:n], p.v[:n], dt)
         # the two largest displacements since the last neighbour build (global)
         top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n], p.x_build)))
         self.travel = float(top[-1] + top[-2])

@@ -75,10 +75,14 @@ class Pipeline:
         # list arrays stage 1 fills, and parts.n_liquid/ghost_nb computed once
         self._list = None
         self._support_nbr = self._n_support_nbr = None
-        self.p_back = d.background_pressure
+        # p_b in eq. 2.12 (momentum) or in the transport velocity (physics/transport.py)
+        self.transport = d.background_pressure_acts == "transport" and d.background_pressure > 0
+        self.p_back = 0.0 if d.background_pressure_acts == "transport" else d.background_pressure
+        self.theta0_over_rho = d.theta0 / d.rho_l
+        self.tv_coef = d.background_pressure * self.theta0_over_rho if self.transport else 0.0
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
-                                                   self.interface, self.weighted)
+                                                   self.interface, self.weighted, self.transport)
         if self.weighted:
             self._transfer = pairloops.make_csf_transfer(case.dim)
         if self.surface_tension:
@@ -99,6 +103,8 @@ class Pipeline:
             terms.append("CSF 2.19" + (f" ({', '.join(notes)})" if notes else ""))
         if self.interface:
             terms.append(f"interface 2.20 (epsilon={self.epsilon:g})")
+        if self.transport:
+            terms.append(f"transport velocity (p_b={self.tv_coef / self.theta0_over_rho:.4g})")
         stages.append(("4+5 curvature (2.18) and accelerations [" if self.surface_tension
                        else "5 accelerations [") + ", ".join(terms) + "]")
         if self.weighted:
@@ -147,7 +153,7 @@ class Pipeline:
                     support_nbr, n_support_nbr,
                     self._longest, length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
-                    parts.kappa, parts.acc, parts.acc_st)
+                    self.tv_coef, parts.kappa, parts.acc, parts.acc_st, parts.acc_tv)
         if self.weighted:
             refresh(["acc_st"])
             self._transfer(parts.x, parts.phase, parts.mask, parts.color, parts.volume, n, off,

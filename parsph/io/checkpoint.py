@@ -22,6 +22,9 @@ from ..particles import CARRIED
 from . import communicator
 from .snapshot import write_snapshot
 
+# a checkpoint of a run without the transport velocity may lack acc_tv (zero then)
+REQUIRED = tuple(k for k in CARRIED if k != "acc_tv")
+
 log = logging.getLogger("parsph.checkpoint")
 
 _NAME = re.compile(r"^ckpt_(\d+)\.h5$")
@@ -67,7 +70,7 @@ def list_checkpoints(run_dir):
 def _readable(path):
     try:
         with h5py.File(path, "r") as fh:
-            return all(f"particles/{k}" in fh for k in CARRIED) and "step" in fh.attrs
+            return all(f"particles/{k}" in fh for k in REQUIRED) and "step" in fh.attrs
     except OSError:
         return False
 
@@ -108,6 +111,6 @@ def read_share(path, comm):
     with h5py.File(path, "r") as fh:
         total = fh["particles/x"].shape[0]
         lo, hi = rank * total // size, (rank + 1) * total // size
-        fields = {k: np.asarray(fh["particles"][k][lo:hi]) for k in CARRIED}
+        fields = {k: np.asarray(fh["particles"][k][lo:hi]) for k in CARRIED if k in fh["particles"]}
         state = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in fh.attrs.items()}
     return fields, state

@@ -20,6 +20,7 @@ from ..physics.eos import pressure
 from ..physics.interface import interface_pair
 from ..physics.pressure import pressure_pair
 from ..physics.surface_tension import csf_acceleration, transfer_weight
+from ..physics.transport import transport_pair
 from ..physics.viscosity import viscous_pair
 from .cells import min_image
 from .wendland import f_of_r2, w_of_r2, wf_of_r2
@@ -282,8 +283,16 @@ def _momentum_add(ax, ay, az, coef, dx, dy, dz, viscous, mu, ita2, itb2, fab, r2
     return ax, ay, az
 
 
+@njit(inline="always", cache=True)
+def _transport_add(bx, by, bz, ita2, itb2, fab, dx, dy, dz):
+    """(bx, by, bz) plus one pair's transport-velocity term along r_ab
+    (:mod:`parsph.physics.transport`, per unit of p_b theta0 / rho_ref)."""
+    ct = transport_pair(ita2, itb2, fab)
+    return bx + ct * dx, by + ct * dy, bz + ct * dz
+
+
 @lru_cache(maxsize=None)
-def make_accelerations(dim, viscous, surface_tension, interface, weighted=False):
+def make_accelerations(dim, viscous, surface_tension, interface, weighted=False, transport=False):
     """Stages 4 and 5 fused: kappa (eq. 2.18) and du/dt from eqs. 2.9 (+2.10) (+2.19) (+2.20).
 
     The curvature of a needs n^ and the mask of its neighbours (stage 3), the
@@ -311,17 +320,23 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
     weighted : bool
         The density-weighted form: a gas particle's CSF force stays in
         ``acc_st`` (for :func:`make_csf_transfer`) and is not added to its ``acc``.
+    transport : bool
+        Also a~ of the transport velocity into ``acc_tv`` (``tv_coef`` =
+        p_b theta0 / rho_ref, :mod:`parsph.physics.transport`); it reads no
+        phase, so both loops take it.
     """
     dim3 = dim == 3
     use_w = bool(surface_tension) and bool(weighted)
     use_visc = bool(viscous)
     use_st = bool(surface_tension)
     use_iface = bool(interface)
+    use_tv = bool(transport)
 
     @njit(parallel=True, cache=True, fastmath=_VEC)
     def accelerations(x, v, volume, inv_theta2, p_over_theta2, rho, phase, normal, nhat, mask,
                       n_liquid, n_owned, offsets, nbr, n_support_nbr, longest, length, periodic,
-                      inv_h, c_norm, eta2, mass, mu_ab, sigma, epsilon, kappa, acc, acc_st):
+                      inv_h, c_norm, eta2, mass, mu_ab, sigma, epsilon, tv_coef, kappa, acc, acc_st,
+                      acc_tv):
         hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
@@ -347,6 +362,9 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                 ax = 0.0
                 ay = 0.0
                 az = 0.0
+                bx = 0.0
+                by = 0.0
+                bz = 0.0
                 div = 0.0
                 wsum = 0.0
                 ita2 = inv_theta2[a]
@@ -364,6 +382,9 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                         coef = pressure_pair(pta, p_over_theta2[b], fab)
                         ax, ay, az = _momentum_add(ax, ay, az, coef, sx[i], sy[i], sz[i], use_visc, mu_aa,
                                                    ita2, inv_theta2[b], fab, r2, eta2, v, a, b, dim3)
+                        if use_tv:
+                            bx, by, bz = _transport_add(bx, by, bz, ita2, inv_theta2[b], fab,
+                                                        sx[i], sy[i], sz[i])
                 else:
                     for i in range(m):
                         b = nbr[k0 + i]
@@ -377,6 +398,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                         ax, ay, az = _momentum_add(ax, ay, az, coef, dx, dy, dz, use_visc,
                                                    mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2,
                                                    v, a, b, dim3)
+                        if use_tv:
+                            bx, by, bz = _transport_add(bx, by, bz, ita2, itb2, fab, dx, dy, dz)
                         if curv:
                             if mask[b]:
                                 dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)
@@ -387,6 +410,11 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False)
                 acc[a, 1] = ay * inv_m
                 if dim3:
                     acc[a, 2] = az * inv_m
+                if use_tv:
+                    acc_tv[a, 0] = bx * tv_coef
+                    acc_tv[a, 1] = by * tv_coef
+                    if dim3:
+                        acc_tv[a, 2] = bz * tv_coef
                 if use_st:
                     if curv:
                         kappa[a] = -div / wsum

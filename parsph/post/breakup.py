@@ -159,6 +159,36 @@ def first_crossing(times, values, level):
     return None
 
 
+# a thread thinner than this many h is narrower than the kernel's support: its
+# c = 0.5 surface can vanish while particles still cross the neck
+RESOLVED_THREAD_OVER_H = 1.5
+
+
+def thread_before_break(times, radius, t_break, h):
+    """The colour break's reading: the thread's radius at the last snapshot
+    before the break (``radius`` at sub-cell precision), in units of h, and
+    'resolved' where it is at least :data:`RESOLVED_THREAD_OVER_H` (the thread
+    went from kernel-resolved to broken within one snapshot spacing), else
+    'kernel_scale' (the colour broke a thread about one h thick, not a
+    continuum pinch). (None, None) without a break or before the first snapshot."""
+    if t_break is None:
+        return None, None
+    before = [k for k in range(len(times)) if times[k] < t_break]
+    if not before:
+        return None, None
+    r = float(radius[before[-1]]) / h
+    return r, ("resolved" if r >= RESOLVED_THREAD_OVER_H else "kernel_scale")
+
+
+def particles_pinch(times, neck):
+    """First logged time with no liquid particle across the neck (``neck`` = 0,
+    stats.csv's ``neck_over_r0``); None while the particles still connect."""
+    for t, v in zip(times, neck):
+        if v <= 0.0:
+            return float(t)
+    return None
+
+
 def pinch_remainder(radius_over_r0, ohnesorge):
     """Time (t+) a continuum thread of radius ``radius_over_r0`` needs to pinch.
 

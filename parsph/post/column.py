@@ -13,6 +13,7 @@ import os
 import numpy as np
 
 from ..io.grid_xdmf import GridWriter
+from ..io.rundir import read_stats
 from . import breakup, droplets, grid, isosurface
 
 
@@ -89,6 +90,13 @@ def analyse(run_dir, snaps, case, fig_dir, plt, reader, references=None, grid_re
     # the paper's literal criterion (colour 0.5 anywhere on the axis), for comparison
     out["breakup_time_plus_axis_anywhere"] = breakup.first_crossing(t, anywhere, 0.5)
     out["breakup_time_plus"] = tb
+    # how honest the colour's break is: the thread it broke, and the particles' own pinch
+    r_h, reading = breakup.thread_before_break(t, lig_sub, tb, d["h"])
+    out["breakup_thread_radius_over_h"] = r_h
+    out["breakup_reading"] = reading
+    st = read_stats(run_dir)
+    out["particles_pinch_time_plus"] = (breakup.particles_pinch(st["t_plus"], st["neck_over_r0"])
+                                        if "neck_over_r0" in st else None)
     out["breakup_time_resolution_plus"] = spacing
     out["breakup_time_method"] = ("linear interpolation between snapshots (spacing %.3g t+)" % spacing
                                   if spacing else "single snapshot")

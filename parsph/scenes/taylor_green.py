@@ -16,7 +16,8 @@ BLOCK = {
     "U": Key("float", 1.0, positive, "> 0"),
     "wavenumber": Key("int", 1, positive, "a positive integer (periods per L)"),
 }
-FLOW_KEYS = {"Re", "gamma_l", "sound_speed_l", "density_error_target", "background_pressure"}
+FLOW_KEYS = {"Re", "gamma_l", "sound_speed_l", "density_error_target", "background_pressure",
+             "background_pressure_acts"}
 # post hooks ('module:function', imported by post only)
 POST = "parsph.post.analytic:post_hook"
 ANALYTIC = "taylor_green_metrics"

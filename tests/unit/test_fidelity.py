@@ -131,7 +131,9 @@ def test_sound_speed_rule_terms_and_override():
     assert d.sound_speed_rule == "transient"
     assert d.sound_speed_l == pytest.approx(K * 0.1 / 0.01)
     # its tensile floor is the flow's, not the transient's: the same p_b as the projected start
-    projected = build_case({**RP, "dim": 2}).derived
+    d = build_case({**RP, "dim": 2, "flow": MOM,
+                    "rayleigh_plateau": {"initial_velocity": "paper"}}).derived
+    projected = build_case({**RP, "dim": 2, "flow": MOM}).derived
     assert d.background_pressure == pytest.approx(projected.background_pressure, rel=1e-14)
     assert d.background_pressure == pytest.approx(
         t["gas_band"] ** 2 / 7 * (1 - 0.99 ** 7), rel=1e-12)
@@ -230,15 +232,19 @@ def test_a_changed_rule_is_caught_by_the_stored_derived_values():
     assert len(changed) == 2 and changed[0].startswith("sound_speed_l: 23.9 -> 33.8")
 
 
+# the background pressure in eq. 2.12, where the tensile floor is its rule
+MOM = {"background_pressure_acts": "momentum"}
+
+
 def test_tensile_floor_keeps_the_pressure_non_negative_within_the_target():
-    """flow.background_pressure = null (the default): with two phases p_b =
+    """flow.background_pressure = null with flow.background_pressure_acts = momentum: with two phases p_b =
     max_k B_k [1 - (1 - target)^gamma_k] (physics/eos.py), so eq. 2.12 at rho =
     (1 - target) rho0 is zero for the binding phase (the liquid, gamma 7) and
     positive for the gas (gamma 1.4); a single phase gets 0."""
     from parsph.physics.eos import pressure
     from parsph.stages import Pipeline
 
-    case = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5}})
+    case = build_case({**RP, "dim": 2, "flow": {**MOM, "epsilon": 0.5}})
     assert case.flow.background_pressure is None
     d, f = case.derived, case.flow
     p_b = d.background_pressure
@@ -248,20 +254,22 @@ def test_tensile_floor_keeps_the_pressure_non_negative_within_the_target():
     assert pressure(low * d.rho_g, d.rho_g, d.B_g, f.gamma_g, p_b) > 0.5 * p_b
     assert Pipeline(case).p_back == p_b
     # a gas of its own, stiffer B can bind instead; a given value is kept
-    stiff = build_case({**RP, "dim": 2, "flow": {"background_pressure": None,
+    stiff = build_case({**RP, "dim": 2, "flow": {**MOM, "background_pressure": None,
                                                   "sound_speed_g": 5000.0}}).derived
     assert stiff.background_pressure == pytest.approx(stiff.B_g * (1 - 0.99 ** 1.4), rel=1e-14)
     # an explicit, stiffer liquid keeps the floor of the rule's sound speed
-    faster = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5, "sound_speed_l": 2 * d.sound_speed_l}})
+    faster = build_case({**RP, "dim": 2,
+                         "flow": {**MOM, "epsilon": 0.5, "sound_speed_l": 2 * d.sound_speed_l}})
     assert faster.derived.B == pytest.approx(4 * d.B, rel=1e-14)
     assert faster.derived.background_pressure == pytest.approx(p_b, rel=1e-14)
     # a softer one keeps the floor of its own B
-    softer = build_case({**RP, "dim": 2, "flow": {"epsilon": 0.5, "sound_speed_l": 0.5 * d.sound_speed_l}})
+    softer = build_case({**RP, "dim": 2,
+                         "flow": {**MOM, "epsilon": 0.5, "sound_speed_l": 0.5 * d.sound_speed_l}})
     assert softer.derived.background_pressure == pytest.approx(softer.derived.B * (1 - 0.99 ** 7), rel=1e-14)
     assert build_case({**RP, "flow": {"background_pressure": 2.5}}).derived.background_pressure == 2.5
-    assert build_case({"scene": "taylor_green"}).derived.background_pressure == 0.0
+    assert build_case({"scene": "taylor_green", "flow": MOM}).derived.background_pressure == 0.0
     from parsph.case import CaseError
-    with pytest.raises(CaseError, match="flow.background_pressure.*-1.*null: the tensile floor"):
+    with pytest.raises(CaseError, match="flow.background_pressure.*-1.*null: rho_l s_max.*tensile floor"):
         build_case({**RP, "flow": {"background_pressure": -1}})
     # a run directory written before p_b was derived ran with flow.background_pressure
     import yaml

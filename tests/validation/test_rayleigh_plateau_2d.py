@@ -57,20 +57,43 @@ def test_rp2d_coarse_at_the_defaults(coarse_defaults):
 
 def test_rp2d_coarse_breakup_does_not_move_with_the_sound_speed(coarse_defaults, tmp_path):
     """A 1.5x stiffer liquid breaks up within one snapshot spacing (0.05 t+) of
-    the derived sound speed's run. The tensile floor is that of the rule's sound
-    speed (physics/eos.py); a floor from the explicit s_l, 2.25x larger, moved
-    the break-up from 0.964 to 1.035 (docs/validation.md)."""
+    the derived sound speed's run. (With p_b in eq. 2.12, a floor from the
+    explicit s_l, 2.25x larger, moved the break-up from 0.964 to 1.035,
+    docs/validation.md; in the transport velocity p_b follows s_max^2.)"""
     from parsph.post.report import post_run
     case, _, _ = coarse_defaults
     s_l = 1.5 * case.derived.sound_speed_l
     stiff, summary, _ = _run(tmp_path, 32, ["time.end=1.3", "time.output_every=0.05",
                                             f"flow.sound_speed_l={s_l!r}"])
     assert summary["status"] == "completed"
-    assert stiff.derived.background_pressure == case.derived.background_pressure
+    # the transport velocity's p_b follows the sound speed that sets dt (physics/transport.py)
+    s_max = max(stiff.derived.sound_speed_l, stiff.derived.sound_speed_g)
+    assert stiff.derived.background_pressure == pytest.approx(s_max ** 2 / 16, rel=1e-14)
     tb = post_run(case.output.dir)["breakup_time_plus"]
     tb_stiff = post_run(stiff.output.dir)["breakup_time_plus"]
     print(f"break-up t+ {tb:.3f} at s_l = {case.derived.sound_speed_l:.3g}, {tb_stiff:.3f} at {s_l:.3g}")
     assert abs(tb_stiff - tb) <= 0.05
+
+
+def test_rp2d_coarse_breakup_does_not_move_with_the_background_pressure(coarse_defaults, tmp_path):
+    """Four times the transport velocity's p_b: the break-up moves by at most
+    BOUND t+. The bound is the scatter of this kernel-scale reading itself:
+    a velocity perturbation of 1e-3 u0 moves it by up to 0.04 t+ at L/h = 32
+    (docs/validation.md, "The transport velocity"); with p_b in eq. 2.12 four
+    times the floor moved it by 0.088."""
+    from parsph.post.report import post_run
+    bound = 0.05
+    case, _, _ = coarse_defaults
+    assert case.derived.background_pressure_acts == "transport"
+    p_b = 4 * case.derived.background_pressure
+    strong, summary, _ = _run(tmp_path, 32, ["time.end=1.3", "time.output_every=0.05",
+                                             f"flow.background_pressure={p_b!r}"])
+    assert summary["status"] == "completed"
+    tb = post_run(case.output.dir)["breakup_time_plus"]
+    tb_strong = post_run(strong.output.dir)["breakup_time_plus"]
+    print(f"break-up t+ {tb:.3f} at p_b = {case.derived.background_pressure:.4g}, "
+          f"{tb_strong:.3f} at {p_b:.4g}")
+    assert abs(tb_strong - tb) <= bound
 
 
 @pytest.mark.slow

@@ -1,0 +1,124 @@
+"""The linear Rayleigh-Plateau instability: theory and its measurement in a run.
+
+Theory (3D column of radius a, wavenumber k, x = k a): the viscous dispersion
+relation of Weber (1931) with Rayleigh's (1878) inviscid Bessel ratio and the
+inertia of a gas of density ratio rho_g / rho_l (Rayleigh; Meister & Scheele
+1967), in units of t_c = sqrt(rho_l a^3 / sigma) (paper eq. 3.5):
+
+    w^2 + 3 Oh x^2 w = x (1 - x^2) (I1(x) / I0(x)) / (1 + (rho_g/rho_l) I1(x) K0(x) / (I0(x) K1(x))),
+
+Oh = mu_l / sqrt(rho_l sigma a) = sqrt(We) / Re (eqs. 3.3, 3.4). It is exact
+in the inviscid limit and in the long-wave viscous limit (Weber's); Eggers &
+Villermaux (2008), Rep. Prog. Phys. 71, 036601, section II.B, review both.
+The gas viscosity (mu_l / 100) is left out. At the paper's We = 1.4, Re = 18,
+k r0 = 0.628: w t_c = 0.301.
+
+Measurement: each snapshot's liquid particles are binned along the axis; the
+equivalent radius of a bin is r = sqrt(V / (pi dx)), V its particles' lattice
+volume (dr^3 each), and the disturbance A(t) is the amplitude of the first
+Fourier mode of r(x). In linear theory A = c1 exp(w t) + c2 exp(-w t) (the
+projected start sets A(0) = 0 and a growth rate of the eigenmode's shape);
+:func:`fit_growth` fits w, c1, c2 by least squares.
+"""
+import math
+
+import numpy as np
+
+
+def dispersion_rate(x, ohnesorge, density_ratio=math.inf):
+    """The growth rate w t_c of the module doc (0 for a stable x >= 1)."""
+    from scipy.special import i0, i1, k0, k1
+
+    if x >= 1.0:
+        return 0.0
+    ratio = i1(x) / i0(x)
+    if math.isfinite(density_ratio):
+        ratio /= 1.0 + (1.0 / density_ratio) * i1(x) * k0(x) / (i0(x) * k1(x))
+    rhs = x * (1.0 - x * x) * ratio
+    b = 3.0 * ohnesorge * x * x
+    return float(0.5 * (-b + math.sqrt(b * b + 4.0 * rhs)))
+
+
+def slice_radii(x, phase, L, n_bins, dr):
+    """Equivalent radius of the liquid in each of ``n_bins`` slices along x (3D)."""
+    liquid = x[phase == 1]
+    b = np.floor((liquid[:, 0] % L) / L * n_bins).astype(int) % n_bins
+    counts = np.bincount(b, minlength=n_bins)
+    return np.sqrt(counts * dr ** 3 / (math.pi * L / n_bins))
+
+
+def mode_amplitude(radii, L, wavenumber=1):
+    """Amplitude of Fourier mode ``wavenumber`` of r(x) sampled at bin centres."""
+    n = len(radii)
+    xc = (np.arange(n) + 0.5) * L / n
+    z = np.exp(-2j * math.pi * wavenumber * xc / L)
+    return float(2.0 * abs((radii * z).sum()) / n)
+
+
+def fit_growth(t, amplitude):
+    """(w, c1, c2) of A = c1 exp(w t) + c2 exp(-w t) by least squares
+    (linear in c1, c2 for each w; w by a bounded scalar search)."""
+    from scipy.optimize import minimize_scalar
+
+    t = np.asarray(t, float)
+    a = np.asarray(amplitude, float)
+
+    def residual(w):
+        m = np.column_stack([np.exp(w * t), np.exp(-w * t)])
+        c, *_ = np.linalg.lstsq(m, a, rcond=None)
+        return float(((m @ c - a) ** 2).sum()), c
+
+    res = minimize_scalar(lambda w: residual(w)[0], bounds=(1e-3, 5.0), method="bounded",
+                          options={"xatol": 1e-6})
+    w = float(res.x)
+    c = residual(w)[1]
+    return w, float(c[0]), float(c[1])
+
+
+def growth_history(run_dir, n_bins=None):
+    """(t+, A / r0) of a 3D Rayleigh-Plateau run's snapshots (module doc)."""
+    from ..io.snapshot import list_snapshots, read_snapshot_rows
+
+    t, amp = [], []
+    for path in list_snapshots(run_dir):
+        fields, attrs = read_snapshot_rows(path, ["x", "phase"])
+        case = _case(attrs)
+        d, r0 = case["derived"], case["rayleigh_plateau"]["r0"]
+        bins = n_bins or int(round(d["L"] / (2.0 * d["dr"])))
+        radii = slice_radii(fields["x"], fields["phase"], d["L"], bins, d["dr"])
+        t.append(float(attrs["t_plus"]))
+        amp.append(mode_amplitude(radii, d["L"]) / r0)
+    return np.array(t), np.array(amp)
+
+
+def radius_extremes(run_dir, times, n_bins=None):
+    """{t+: (r_max / r0, r_min / r0)} of the slice radii (:func:`slice_radii`) at
+    the snapshot nearest each of ``times``: the swell and the neck of eq. 3.6
+    read from the particles, free of the colour's kernel smoothing."""
+    from ..io.snapshot import list_snapshots, read_snapshot_rows
+
+    snaps = list_snapshots(run_dir)
+    t_snap = [float(read_snapshot_rows(p, [])[1]["t_plus"]) for p in snaps]
+    out = {}
+    for t in times:
+        k = int(np.argmin(np.abs(np.array(t_snap) - t)))
+        fields, attrs = read_snapshot_rows(snaps[k], ["x", "phase"])
+        case = _case(attrs)
+        d, r0 = case["derived"], case["rayleigh_plateau"]["r0"]
+        bins = n_bins or int(round(d["L"] / (2.0 * d["dr"])))
+        r = slice_radii(fields["x"], fields["phase"], d["L"], bins, d["dr"]) / r0
+        out[t_snap[k]] = (float(r.max()), float(r.min()))
+    return out
+
+
+def _case(attrs):
+    import yaml
+
+    return yaml.safe_load(attrs["case"])
+
+
+def theory_for(case):
+    """w t_c of the linear theory for a resolved case tree (its We, Re, r0, L)."""
+    f, r0, L = case["flow"], case["rayleigh_plateau"]["r0"], case["derived"]["L"]
+    ohnesorge = math.sqrt(f["We"]) / f["Re"]
+    return dispersion_rate(2.0 * math.pi * r0 / L, ohnesorge, f["density_ratio"])

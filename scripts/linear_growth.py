@@ -1,0 +1,34 @@
+"""Growth rate of the first Fourier mode of a 3D column run against linear theory.
+
+    python scripts/linear_growth.py RUN_DIR [--from T0] [--to T1]
+
+Prints the fitted w t_c (A = c1 exp(w t) + c2 exp(-w t), parsph/post/linear_growth.py),
+the theory's and their relative difference, and the amplitudes per snapshot.
+"""
+import argparse
+import json
+
+from parsph.io.snapshot import list_snapshots, read_snapshot_rows
+from parsph.post.linear_growth import fit_growth, growth_history, theory_for
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run_dir")
+    ap.add_argument("--from", dest="t0", type=float, default=0.6)
+    ap.add_argument("--to", dest="t1", type=float, default=3.0)
+    a = ap.parse_args()
+    t, amp = growth_history(a.run_dir)
+    import yaml
+    case = yaml.safe_load(read_snapshot_rows(list_snapshots(a.run_dir)[0], [])[1]["case"])
+    sel = (t >= a.t0 - 1e-9) & (t <= a.t1 + 1e-9)
+    w, c1, c2 = fit_growth(t[sel], amp[sel])
+    theory = theory_for(case)
+    print(json.dumps({"fit_t_plus": [a.t0, a.t1], "omega_tc_fit": w, "omega_tc_theory": theory,
+                      "relative_difference": w / theory - 1.0, "c1": c1, "c2": c2,
+                      "t_plus": t.round(4).tolist(), "amplitude_over_r0": amp.round(6).tolist()},
+                     indent=1))
+
+
+if __name__ == "__main__":
+    main()
