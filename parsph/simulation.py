@@ -15,7 +15,7 @@ import yaml
 
 from . import __version__, driver, host
 from .case import STABLE_NUMBERS, build_case, derived_changes
-from .integrator import TimeStep, choose, drift, drift_transport, kick, two_largest_displacements
+from .integrator import TimeStep, choose, drift, drift_transport, kick, max_norm, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
 from .kernels.cells import build_neighbour_list
 from .particles import Particles
@@ -316,7 +316,9 @@ class Simulation:
         v_l = float(speed[ph == 1].max()) if np.any(ph == 1) else 0.0
         v_g = float(speed[ph == 0].max()) if np.any(ph == 0) else 0.0
         sums = s.sum(np.concatenate([[ke], mom]))
-        maxes = s.max([e_l, e_g, vmax, v_l, v_g])
+        # the transport velocity's shift of the last drift, (dt^2 / 2) |a~|, in h
+        shift = 0.5 * self.dt ** 2 * max_norm(p.acc_tv[:n]) / d.h if self.pipeline.transport else 0.0
+        maxes = s.max([e_l, e_g, vmax, v_l, v_g, shift])
         out = {"step": self.step, "t": self.t, "t_plus": self.t / d.t_c, "dt": self.dt,
                "dt_limit": self.dt_limit, "kinetic_energy": sums[0],
                "max_density_error_liquid": maxes[0], "max_density_error_gas": maxes[1],
@@ -327,6 +329,8 @@ class Simulation:
             out[f"momentum_{name}"] = sums[1 + k]
         if self.pipeline.surface_tension:
             out["csf_net_force"] = self.pipeline.csf_net_force
+        if self.pipeline.transport:
+            out["transport_shift_over_h"] = maxes[5]
         out.update(scene_module(c.scene).stats(c, p.x[:n], ph, s.max))
         return out
 
@@ -338,6 +342,8 @@ class Simulation:
         cols += [f"momentum_{a}" for a in "xyz"[:self.case.dim]]
         if self.pipeline.surface_tension:
             cols.append("csf_net_force")
+        if self.pipeline.transport:
+            cols.append("transport_shift_over_h")
         cols += list(scene_module(self.case.scene).STATS_COLUMNS)
         return cols + ["wall_seconds"]
 
@@ -501,9 +507,12 @@ def _log_start(sim, restart_path):
              100 * d.density_error_target,
              ", ".join(f"{k} {v:.3g}" for k, v in d.sound_speed_terms.items()))
     if d.background_pressure:
-        log.info("background pressure p_b = %.4g (%s)", d.background_pressure,
-                 "tensile floor: p >= 0 while the density is within the target"
-                 if c.flow.background_pressure is None else "flow.background_pressure")
+        transport = d.background_pressure_acts == "transport"
+        rule = ("rho_l s_max^2 / 16" if transport
+                else "tensile floor: p >= 0 while the density is within the target")
+        log.info("background pressure p_b = %.4g in %s (%s)", d.background_pressure,
+                 "the transport velocity only" if transport else "eq. 2.12",
+                 rule if c.flow.background_pressure is None else "flow.background_pressure")
     if "initial_velocity" in c.params:
         log.info("initial velocity: %s", c.params["initial_velocity"])
     log.info("stages: %s", sim.pipeline.describe())

@@ -13,10 +13,14 @@ Villermaux (2008), Rep. Prog. Phys. 71, 036601, section II.B, review both.
 The gas viscosity (mu_l / 100) is left out. At the paper's We = 1.4, Re = 18,
 k r0 = 0.628: w t_c = 0.301.
 
-Measurement: each snapshot's liquid particles are binned along the axis; the
-equivalent radius of a bin is r = sqrt(V / (pi dx)), V its particles' lattice
-volume (dr^3 each), and the disturbance A(t) is the amplitude of the first
-Fourier mode of r(x). In linear theory A = c1 exp(w t) + c2 exp(-w t) (the
+Measurement: the liquid's volume per unit length, lambda(x) = pi r(x)^2, of a
+column r = r0 + A cos(k x) has the first Fourier coefficient
+(1/L) int lambda e^{-ikx} dx = pi r0 A; with the particles' lattice volumes
+dr^3 it is (1/L) sum_liquid dr^3 exp(-i k x_p), so
+A = |sum_p dr^3 exp(-i k x_p)| / (pi r0 L) (:func:`volume_mode_amplitude`).
+It follows the particles' axial positions continuously (binned counts move
+only when a particle crosses a bin face, too coarsely for a disturbance of a
+few percent of r0); to first order in A it is the radius mode. In linear theory A = c1 exp(w t) + c2 exp(-w t) (the
 projected start sets A(0) = 0 and a growth rate of the eigenmode's shape);
 :func:`fit_growth` fits w, c1, c2 by least squares.
 """
@@ -47,6 +51,13 @@ def slice_radii(x, phase, L, n_bins, dr):
     return np.sqrt(counts * dr ** 3 / (math.pi * L / n_bins))
 
 
+def volume_mode_amplitude(x, phase, L, dr, r0, wavenumber=1):
+    """A / r0 of the first radius mode from the liquid's axial positions (module doc)."""
+    xl = x[phase == 1, 0]
+    c = np.exp(-2j * math.pi * wavenumber * xl / L).sum() * dr ** 3 / L
+    return float(abs(c) / (math.pi * r0) / r0)
+
+
 def mode_amplitude(radii, L, wavenumber=1):
     """Amplitude of Fourier mode ``wavenumber`` of r(x) sampled at bin centres."""
     n = len(radii)
@@ -75,7 +86,7 @@ def fit_growth(t, amplitude):
     return w, float(c[0]), float(c[1])
 
 
-def growth_history(run_dir, n_bins=None):
+def growth_history(run_dir):
     """(t+, A / r0) of a 3D Rayleigh-Plateau run's snapshots (module doc)."""
     from ..io.snapshot import list_snapshots, read_snapshot_rows
 
@@ -84,10 +95,8 @@ def growth_history(run_dir, n_bins=None):
         fields, attrs = read_snapshot_rows(path, ["x", "phase"])
         case = _case(attrs)
         d, r0 = case["derived"], case["rayleigh_plateau"]["r0"]
-        bins = n_bins or int(round(d["L"] / (2.0 * d["dr"])))
-        radii = slice_radii(fields["x"], fields["phase"], d["L"], bins, d["dr"])
         t.append(float(attrs["t_plus"]))
-        amp.append(mode_amplitude(radii, d["L"]) / r0)
+        amp.append(volume_mode_amplitude(fields["x"], fields["phase"], d["L"], d["dr"], r0))
     return np.array(t), np.array(amp)
 
 
