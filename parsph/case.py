@@ -74,7 +74,7 @@ SCHEMA: dict = {
         "density_error_target": Key("float", 0.01, lambda v: 0 < v <= 0.2,
                                     "in (0, 0.2] (relative density fluctuation; the paper's 1 % = 0.01)"),
         "background_pressure": Key("float", None, nonnegative,
-                                   ">= 0, or null: rho_l s_max^2 / 16 in the transport velocity; in eq. "
+                                   ">= 0, or null: 4 rho_l U s_max in the transport velocity; in eq. "
                                    "2.12 the tensile floor of the rule's sound speed, or of a softer "
                                    "given one (two phases; else 0)",
                                    nullable=True),
@@ -409,9 +409,9 @@ def derive(scene, dim, res, flow, params):
     p_b = flow["background_pressure"]
     acts = flow["background_pressure_acts"]
     if p_b is None and acts == "transport":
-        # Adami et al.'s shift per step at the acoustic step of the fastest phase,
-        # the same for both phases (why: physics/transport.py)
-        p_b = transport_background_pressure(rho_l, max(s_l, s_g))
+        # delta+-SPH's shift per step, 4 U dt h grad, the same for both phases
+        # (why: physics/transport.py)
+        p_b = transport_background_pressure(rho_l, max(s_l, s_g), sc["velocity_scale"])
     elif p_b is None and two_phase:
         # the rule's sound speed without the start's transient, or a given softer
         # one (why: tensile_floor)

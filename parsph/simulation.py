@@ -508,7 +508,7 @@ def _log_start(sim, restart_path):
              ", ".join(f"{k} {v:.3g}" for k, v in d.sound_speed_terms.items()))
     if d.background_pressure:
         transport = d.background_pressure_acts == "transport"
-        rule = ("rho_l s_max^2 / 16" if transport
+        rule = ("4 rho_l U s_max" if transport
                 else "tensile floor: p >= 0 while the density is within the target")
         log.info("background pressure p_b = %.4g in %s (%s)", d.background_pressure,
                  "the transport velocity only" if transport else "eq. 2.12",

@@ -26,7 +26,7 @@ import numpy as np
 
 from .kernels import pairloops
 from .kernels.reductions import csf_force_rows, subtract_uniform
-from .kernels.wendland import normalisation
+from .kernels.wendland import normalisation, w_of_r2
 from .physics.surface_tension import normal_threshold
 from .physics.viscosity import harmonic_viscosity
 
@@ -80,6 +80,7 @@ class Pipeline:
         self.p_back = 0.0 if d.background_pressure_acts == "transport" else d.background_pressure
         self.theta0_over_rho = d.theta0 / d.rho_l
         self.tv_coef = d.background_pressure * self.theta0_over_rho if self.transport else 0.0
+        self.inv_w_dr = 1.0 / float(w_of_r2(d.dr * d.dr, self.inv_h, self.c_norm))
         self._density = pairloops.make_density(case.dim)
         self._accel = pairloops.make_accelerations(case.dim, self.viscous, self.surface_tension,
                                                    self.interface, self.weighted, self.transport)
@@ -153,7 +154,7 @@ class Pipeline:
                     support_nbr, n_support_nbr,
                     self._longest, length, periodic,
                     *h_args, self.eta2, self.mass, self.mu_ab, self.sigma, self.epsilon,
-                    self.tv_coef, parts.kappa, parts.acc, parts.acc_st, parts.acc_tv)
+                    self.tv_coef, self.inv_w_dr, parts.kappa, parts.acc, parts.acc_st, parts.acc_tv)
         if self.weighted:
             refresh(["acc_st"])
             self._transfer(parts.x, parts.phase, parts.mask, parts.color, parts.volume, n, off,

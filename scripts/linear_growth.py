@@ -9,7 +9,7 @@ import argparse
 import json
 
 from parsph.io.snapshot import list_snapshots, read_snapshot_rows
-from parsph.post.linear_growth import fit_growth, growth_history, theory_for
+from parsph.post.linear_growth import fit_growth, fit_misfit, growth_history, theory_for
 
 
 def main():
@@ -26,6 +26,7 @@ def main():
     theory = theory_for(case)
     print(json.dumps({"fit_t_plus": [a.t0, a.t1], "omega_tc_fit": w, "omega_tc_theory": theory,
                       "relative_difference": w / theory - 1.0, "c1": c1, "c2": c2,
+                      "misfit": fit_misfit(t[sel], amp[sel], w, c1, c2),
                       "t_plus": t.round(4).tolist(), "amplitude_over_r0": amp.round(6).tolist()},
                      indent=1))
 

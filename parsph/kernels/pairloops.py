@@ -284,10 +284,10 @@ def _momentum_add(ax, ay, az, coef, dx, dy, dz, viscous, mu, ita2, itb2, fab, r2
 
 
 @njit(inline="always", cache=True)
-def _transport_add(bx, by, bz, ita2, itb2, fab, dx, dy, dz):
+def _transport_add(bx, by, bz, ita2, itb2, fab, wab, inv_w_dr, dx, dy, dz):
     """(bx, by, bz) plus one pair's transport-velocity term along r_ab
     (:mod:`parsph.physics.transport`, per unit of p_b theta0 / rho_ref)."""
-    ct = transport_pair(ita2, itb2, fab)
+    ct = transport_pair(ita2, itb2, fab, wab, inv_w_dr)
     return bx + ct * dx, by + ct * dy, bz + ct * dz
 
 
@@ -322,7 +322,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False,
         ``acc_st`` (for :func:`make_csf_transfer`) and is not added to its ``acc``.
     transport : bool
         Also a~ of the transport velocity into ``acc_tv`` (``tv_coef`` =
-        p_b theta0 / rho_ref, :mod:`parsph.physics.transport`); it reads no
+        p_b theta0 / rho_ref, ``inv_w_dr`` = 1 / W(dr),
+        :mod:`parsph.physics.transport`); it reads no
         phase, so both loops take it.
     """
     dim3 = dim == 3
@@ -335,8 +336,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False,
     @njit(parallel=True, cache=True, fastmath=_VEC)
     def accelerations(x, v, volume, inv_theta2, p_over_theta2, rho, phase, normal, nhat, mask,
                       n_liquid, n_owned, offsets, nbr, n_support_nbr, longest, length, periodic,
-                      inv_h, c_norm, eta2, mass, mu_ab, sigma, epsilon, tv_coef, kappa, acc, acc_st,
-                      acc_tv):
+                      inv_h, c_norm, eta2, mass, mu_ab, sigma, epsilon, tv_coef, inv_w_dr, kappa, acc,
+                      acc_st, acc_tv):
         hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
@@ -383,8 +384,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False,
                         ax, ay, az = _momentum_add(ax, ay, az, coef, sx[i], sy[i], sz[i], use_visc, mu_aa,
                                                    ita2, inv_theta2[b], fab, r2, eta2, v, a, b, dim3)
                         if use_tv:
-                            bx, by, bz = _transport_add(bx, by, bz, ita2, inv_theta2[b], fab,
-                                                        sx[i], sy[i], sz[i])
+                            bx, by, bz = _transport_add(bx, by, bz, ita2, inv_theta2[b], fab, sw[i],
+                                                        inv_w_dr, sx[i], sy[i], sz[i])
                 else:
                     for i in range(m):
                         b = nbr[k0 + i]
@@ -399,7 +400,8 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False,
                                                    mu_ab[pha, phase[b]], ita2, itb2, fab, r2, eta2,
                                                    v, a, b, dim3)
                         if use_tv:
-                            bx, by, bz = _transport_add(bx, by, bz, ita2, itb2, fab, dx, dy, dz)
+                            bx, by, bz = _transport_add(bx, by, bz, ita2, itb2, fab, wab, inv_w_dr,
+                                                        dx, dy, dz)
                         if curv:
                             if mask[b]:
                                 dd, ww = _curvature_pair(nhat, a, b, dx, dy, dz, wab, fab, volume, dim3)

@@ -5,14 +5,18 @@ The particles move with the transport velocity
 
     v~_a = v_a + (dt/2) a~_a,     dr_a/dt = v~_a,
 
-    a~_a = -(p_b / rho_ref) theta0 sum_b (1/theta_a^2 + 1/theta_b^2) grad_a W_ab,
+    a~_a = -(p_b / rho_ref) theta0 sum_b (1/theta_a^2 + 1/theta_b^2)
+                 [1 + R (W_ab / W(dr))^4] grad_a W_ab,
 
 while the momentum equation (paper eq. 2.9) keeps the pressure of eq. 2.12
 without a background term. The sum is the Hu & Adams form of grad p / rho for
 a constant pressure p_b: it vanishes to leading order for any smooth number
 density (sum_b V_b f_b grad_a W_ab -> grad f, and V^2 grad theta + grad V = 0),
 so only the particle-scale disorder moves a particle, towards a uniform number
-density; the pressures the flow itself needs are left alone.
+density; the pressures the flow itself needs are left alone. The bracket,
+R = 0.2, is delta+-SPH's anti-clumping term (Sun, Colagrossi, Marrone & Zhang
+2017): 1 at the kernel's edge, 1.2 at one lattice spacing, more for a pair
+drawn closer.
 
 Where parsph departs from Adami et al.: for two phases the factor of a~ is
 p_b theta0 / rho_ref (rho_ref = rho_l) for every particle, the 1/m_a of the
@@ -25,27 +29,34 @@ density-weighted inter-particle pressure.
 """
 from numba import njit
 
+# delta+-SPH's anti-clumping term (Sun et al. 2017, after Monaghan 2000's
+# artificial stress): pairs closer than the lattice spacing are pushed apart
+# harder by 1 + R (W_ab / W(dr))^n; on a regular lattice it cancels by symmetry
+CLUMP_R = 0.2
+CLUMP_N = 4
+
 
 @njit(inline="always", cache=True)
-def transport_pair(inv_theta_a2, inv_theta_b2, f_ab):
+def transport_pair(inv_theta_a2, inv_theta_b2, f_ab, w_ab, inv_w_dr):
     """Scalar multiplying r_ab in a~_a per unit of p_b theta0 / rho_ref:
-    -(1/theta_a^2 + 1/theta_b^2) F(r_ab), with grad_a W_ab = F r_ab."""
-    return -(inv_theta_a2 + inv_theta_b2) * f_ab
+    -(1/theta_a^2 + 1/theta_b^2) F(r_ab) [1 + R (W_ab / W(dr))^4], with
+    grad_a W_ab = F r_ab and ``inv_w_dr`` = 1 / W(dr)."""
+    q = w_ab * inv_w_dr
+    q2 = q * q
+    return -(inv_theta_a2 + inv_theta_b2) * f_ab * (1.0 + CLUMP_R * q2 * q2)
 
 
-# Adami et al. take p_b = rho c^2 at an acoustic number of 0.25 (PySPH's
-# transport-velocity Taylor-Green: c0 = 10 U, p_b = p0 = rho0 c0^2); the shift of a
-# step, (dt^2 / 2) a~, is the same at parsph's acoustic number 1 with rho c^2 / 16.
-# Measured around it (docs/validation.md, "The transport velocity"): the 2D column
-# at L/h = 32 keeps its density target and breaks within 0.05 t+ from rho c^2 / 64
-# to rho c^2 / 4, and at rho c^2 its density errors reach 7-14 %
-TRANSPORT_SHIFT = 1.0 / 16.0
+# The shift of a step, (dt^2 / 2) a~ ~ (dt^2 p_b / rho) sum_b V_b grad W, is that of
+# the delta+-SPH particle shifting (Sun, Colagrossi, Marrone & Zhang 2017,
+# Comput. Methods Appl. Mech. Engrg. 315, 25-49: dr = -CFL Ma (2h)^2 sum_b grad W V_b,
+# i.e. 4 h U dt sum_b grad W V_b) when p_b = 4 rho U h / dt = 4 rho U s_max at
+# the acoustic number 1: a shift of a step proportional to the flow speed U, so a
+# slow flow is regularised as little as it disorders the particles
+TRANSPORT_SHIFT = 4.0
 
 
-def transport_background_pressure(rho_ref, s_max):
-    """The default p_b of the transport velocity: rho_ref s_max^2 / 16, the
-    per-step shift of Adami et al.'s p_b = rho c^2 at their acoustic number 0.25
-    when parsph steps at its default 1, for the fastest sound speed s_max (which
-    sets the acoustic time step, so the shift of a step is a fixed share of the
-    arrangement's disorder)."""
-    return rho_ref * s_max ** 2 * TRANSPORT_SHIFT
+def transport_background_pressure(rho_ref, s_max, velocity_scale):
+    """The default p_b of the transport velocity, TRANSPORT_SHIFT rho_ref U s_max
+    (the comment above): U the scene's velocity scale, s_max the fastest sound
+    speed, which sets the acoustic time step."""
+    return TRANSPORT_SHIFT * rho_ref * velocity_scale * s_max

@@ -20,9 +20,10 @@ dr^3 it is (1/L) sum_liquid dr^3 exp(-i k x_p), so
 A = |sum_p dr^3 exp(-i k x_p)| / (pi r0 L) (:func:`volume_mode_amplitude`).
 It follows the particles' axial positions continuously (binned counts move
 only when a particle crosses a bin face, too coarsely for a disturbance of a
-few percent of r0); to first order in A it is the radius mode. In linear theory A = c1 exp(w t) + c2 exp(-w t) (the
-projected start sets A(0) = 0 and a growth rate of the eigenmode's shape);
-:func:`fit_growth` fits w, c1, c2 by least squares.
+few percent of r0); to first order in A it is the radius mode. In linear
+theory A = c1 exp(w t) + c2 exp(-w t) once the start's viscous transient has
+decayed; :func:`fit_growth` fits w, c1, c2 by least squares and reports how
+well the curve follows that form.
 """
 import math
 
@@ -84,6 +85,16 @@ def fit_growth(t, amplitude):
     w = float(res.x)
     c = residual(w)[1]
     return w, float(c[0]), float(c[1])
+
+
+def fit_misfit(t, amplitude, w, c1, c2):
+    """RMS of the fit's residual over the largest amplitude: how closely the
+    curve follows c1 exp(w t) + c2 exp(-w t) (a curve that grows linearly, or
+    slower and slower, is fitted by some w but leaves a residual of a few %)."""
+    t = np.asarray(t, float)
+    a = np.asarray(amplitude, float)
+    res = c1 * np.exp(w * t) + c2 * np.exp(-w * t) - a
+    return float(np.sqrt((res ** 2).mean()) / np.abs(a).max())
 
 
 def growth_history(run_dir):

@@ -35,7 +35,8 @@ def test_fit_recovers_a_known_growth():
 def test_mode_amplitude_and_slice_radii():
     n = 64
     xc = (np.arange(n) + 0.5) / n
-    assert mode_amplitude(0.1 + 0.003 * np.cos(2 * math.pi * xc + 0.4), 1.0) == pytest.approx(0.003, rel=1e-12)
+    r = 0.1 + 0.003 * np.cos(2 * math.pi * xc + 0.4)
+    assert mode_amplitude(r, 1.0) == pytest.approx(0.003, rel=1e-12)
     assert mode_amplitude(np.full(n, 0.1), 1.0) == pytest.approx(0.0, abs=1e-15)
     # a lattice column of radius 0.1: each slice's equivalent radius is near 0.1
     dr = 1 / 60

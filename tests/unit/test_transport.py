@@ -21,6 +21,13 @@ def _wendland_f(r, h, dim):
     return np.where(q < 2.0, -5.0 * c * (1.0 - 0.5 * q) ** 3 / (h * h), 0.0)
 
 
+def _wendland_w(r, h, dim):
+    """W of the Wendland C2 kernel by hand: C (1 - q/2)^4 (2q + 1), q = r / h < 2."""
+    c = 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h ** 3)
+    q = r / h
+    return np.where(q < 2.0, c * np.clip(1.0 - 0.5 * q, 0, None) ** 4 * (2 * q + 1), 0.0)
+
+
 def _perturbed_sim(raw, amplitude=0.15, seed=3):
     case, sim = make_sim(raw)
     rng = np.random.default_rng(seed)
@@ -34,8 +41,9 @@ def _perturbed_sim(raw, amplitude=0.15, seed=3):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_transport_acceleration_against_a_hand_computation(dim):
-    """a~_a = -(p_b theta0 / rho_l) sum_b (1/theta_a^2 + 1/theta_b^2) F(r_ab) r_ab over
-    all pairs by brute force (minimum image, hand-written kernel), for both phases."""
+    """a~_a = -(p_b theta0 / rho_l) sum_b (1/theta_a^2 + 1/theta_b^2) F(r_ab)
+    [1 + 0.2 (W_ab / W(dr))^4] r_ab over all pairs by brute force (minimum image,
+    hand-written kernel), for both phases."""
     raw = {**RP2, "dim": dim, "resolution": {"L_over_h": 20, "h_over_dr": 1.0 if dim == 3 else 2.0}}
     case, sim = _perturbed_sim(raw)
     d, p, n = case.derived, sim.parts, sim.parts.n_owned
@@ -44,13 +52,15 @@ def test_transport_acceleration_against_a_hand_computation(dim):
     order = np.argsort(p.id[:n])
     x, theta, got = x[order], p.theta[:n][order], p.acc_tv[:n][order]
     inv2 = 1.0 / theta ** 2
+    w_dr = float(_wendland_w(np.array(d.dr), d.h, dim))
     want = np.empty_like(got)
     for lo in range(0, n, 400):                      # rows in chunks: all pairs, bounded memory
         rows = slice(lo, min(n, lo + 400))
         diff = x[rows, None, :] - x[None, :, :]
         diff -= d.L * np.round(diff / d.L)
         f = _wendland_f(np.sqrt((diff ** 2).sum(axis=2)), d.h, dim)   # F(0) r_aa = 0: self adds 0
-        coef = -(inv2[rows, None] + inv2[None, :]) * f
+        w = _wendland_w(np.sqrt((diff ** 2).sum(axis=2)), d.h, dim)
+        coef = -(inv2[rows, None] + inv2[None, :]) * f * (1 + 0.2 * (w / w_dr) ** 4)
         want[rows] = (coef[:, :, None] * diff).sum(axis=1)
     want *= d.background_pressure * d.theta0 / d.rho_l
     scale = np.abs(want).max()
@@ -106,7 +116,10 @@ def test_drift_moves_with_the_transport_velocity():
 def test_the_rule_and_where_p_b_acts():
     d = build_case(RP2).derived
     s_max = max(d.sound_speed_l, d.sound_speed_g)
-    assert d.background_pressure == pytest.approx(d.rho_l * s_max ** 2 * TRANSPORT_SHIFT, rel=1e-14)
+    assert TRANSPORT_SHIFT == 4.0
+    assert d.background_pressure == pytest.approx(4.0 * d.rho_l * d.velocity_scale * s_max, rel=1e-14)
+    tg = build_case({"scene": "taylor_green"}).derived
+    assert tg.background_pressure == pytest.approx(4.0 * 1.0 * tg.sound_speed_l, rel=1e-14)
     given = build_case({**RP2, "flow": {"background_pressure": 3.0}}).derived
     assert given.background_pressure == 3.0 and given.background_pressure_acts == "transport"
     mom = build_case({**RP2, "flow": {"background_pressure_acts": "momentum"}}).derived

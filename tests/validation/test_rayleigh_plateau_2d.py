@@ -59,7 +59,7 @@ def test_rp2d_coarse_breakup_does_not_move_with_the_sound_speed(coarse_defaults,
     """A 1.5x stiffer liquid breaks up within one snapshot spacing (0.05 t+) of
     the derived sound speed's run. (With p_b in eq. 2.12, a floor from the
     explicit s_l, 2.25x larger, moved the break-up from 0.964 to 1.035,
-    docs/validation.md; in the transport velocity p_b follows s_max^2.)"""
+    docs/validation.md; in the transport velocity p_b follows s_max.)"""
     from parsph.post.report import post_run
     case, _, _ = coarse_defaults
     s_l = 1.5 * case.derived.sound_speed_l
@@ -68,7 +68,7 @@ def test_rp2d_coarse_breakup_does_not_move_with_the_sound_speed(coarse_defaults,
     assert summary["status"] == "completed"
     # the transport velocity's p_b follows the sound speed that sets dt (physics/transport.py)
     s_max = max(stiff.derived.sound_speed_l, stiff.derived.sound_speed_g)
-    assert stiff.derived.background_pressure == pytest.approx(s_max ** 2 / 16, rel=1e-14)
+    assert stiff.derived.background_pressure == pytest.approx(4 * s_max, rel=1e-14)
     tb = post_run(case.output.dir)["breakup_time_plus"]
     tb_stiff = post_run(stiff.output.dir)["breakup_time_plus"]
     print(f"break-up t+ {tb:.3f} at s_l = {case.derived.sound_speed_l:.3g}, {tb_stiff:.3f} at {s_l:.3g}")

@@ -10,8 +10,8 @@ from ..conftest import CASES
 from ..helpers import make_sim
 
 
-def test_kinetic_energy_decay_rate_within_5_percent():
-    case = load_case(os.path.join(CASES, "taylor_green2d.yaml"))
+def _decay_error(overrides=()):
+    case = load_case(os.path.join(CASES, "taylor_green2d.yaml"), list(overrides))
     _, sim = make_sim(case.raw)
     d = case.derived
     nu = d.mu_l / d.rho_l
@@ -28,5 +28,20 @@ def test_kinetic_energy_decay_rate_within_5_percent():
         sim.advance(min(dt, t_end - sim.t + 1e-15))
     rate = -np.polyfit(ts, np.log(kes), 1)[0]
     err = abs(rate - expected) / expected
-    print(f"TG decay rate {rate:.4f} vs exact {expected:.4f}: error {100 * err:.2f} %")
-    assert err < 0.05
+    print(f"TG {' '.join(overrides) or 'shipped'}: decay rate {rate:.4f} vs exact {expected:.4f}: "
+          f"error {100 * err:.2f} % (p_b = {d.background_pressure:g}, {d.background_pressure_acts})")
+    return err
+
+
+def test_kinetic_energy_decay_rate_within_2_5_percent():
+    """The shipped case (Re = 20, L/h = 32, p_b = 4 rho U s in the transport
+    velocity): within 2.5 %; at p_b = 0 it is 4.8 %, with p_b = 1 in eq. 2.12
+    14.9 % (docs/validation.md, "The transport velocity")."""
+    assert _decay_error() < 0.025
+
+
+def test_kinetic_energy_decay_rate_at_re_100():
+    """Adami et al.'s Re = 100 at the shipped defaults otherwise: within 10 %
+    (measured 8 %; p_b = 0 gives 51 %, p_b = 1 in eq. 2.12 71 %): the
+    particle disorder that the transport velocity removes only in part."""
+    assert _decay_error(["flow.Re=100"]) < 0.10
