@@ -53,7 +53,8 @@ def _overrides(path, form, pb, extra):
     p_b = 0.0
     if pb:
         p_b = pb * load_case(path, sets).derived.capillary_pressure
-        sets.append(f"flow.background_pressure={p_b!r}")
+        # the background pressure of eq. 2.12 these variants compare
+        sets += ["flow.background_pressure_acts=momentum", f"flow.background_pressure={p_b!r}"]
     return sets, p_b
 
 

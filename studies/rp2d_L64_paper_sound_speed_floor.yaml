@@ -9,7 +9,7 @@
 #   python -m parsph study studies/rp2d_L64_paper_sound_speed_floor.yaml
 base: cases/rp2d_L64.yaml
 vary: {key: flow.sound_speed_l, values: [20, 40, 60]}
-set: ["flow.background_pressure=11.091371770287362", "rayleigh_plateau.initial_velocity=paper", "time.end=1.3", "time.output_every=0.05",
+set: ["flow.background_pressure_acts=momentum", "flow.background_pressure=11.091371770287362", "rayleigh_plateau.initial_velocity=paper", "time.end=1.3", "time.output_every=0.05",
       "checkpoint.every_minutes=10"]
 ranks: 2
 threads: 1
