@@ -100,12 +100,24 @@ class Simulation:
     # -- one force evaluation ------------------------------------------------------------
     def forces(self):
         s, p = self.slabs, self.parts
-        forced = self.force_rebuild
-        rebuild = forced or self.travel >= self.skin
-        if rebuild:
-            # the first build after a restart neither wraps nor resets the travel,
-            # so later builds (and wraps) fall on the same steps as without it
-            s.rebuild(p, wrap=not forced)
+        due = self.travel >= self.skin
+        # a restart whose first step is a build step anyway builds as the uninterrupted run does
+        forced = self.force_rebuild and not due
+        rebuild = forced or due
+        if forced:
+            # the first build after a restart rebuilds the uninterrupted run's list:
+            # from the positions of its last build (x_build, in the checkpoint), not
+            # from today's. A list from today's positions holds other candidates
+            # beyond 2h, so other per-list flags (n_liquid picks the one-phase
+            # acceleration loop, whose vectorised sums round differently) and the
+            # run drifts from the uninterrupted one (1e-6 after five restarts).
+            # x and x_build swap places for the build; x_build carries the current
+            # positions through the migration. Neither wraps nor resets the travel,
+            # so later builds (and wraps) fall on the same steps as without a restart.
+            p.x, p.x_build = p.x_build, p.x
+            s.rebuild(p, wrap=False)
+        elif rebuild:
+            s.rebuild(p)
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
@@ -113,11 +125,19 @@ class Simulation:
         if rebuild:
             self.nbr = build_neighbour_list(p.x, p.n_owned, lo, length, periodic,
                                             self.support + self.skin, ids=p.id)
-            if not forced:
+            if forced:
+                # back to the current positions: the owned ones from x_build, the
+                # ghosts' from their owners (the shift of the plan just made)
+                n = p.n_owned
+                built = p.x[:n].copy()
+                p.x[:n] = p.x_build
+                p.x_build = built
+                s.refresh(p, ["x"])
+            else:
                 self.travel = 0.0
                 p.x_build = p.x[:p.n_owned].copy()
-            self.force_rebuild = False
             self.n_builds += 1
+        self.force_rebuild = False
         nbr = self.nbr
         t2 = time.perf_counter()
         self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
