@@ -10,6 +10,7 @@ import argparse
 import logging
 import os
 import sys
+import traceback
 
 from .case import CaseError, load_case
 
@@ -132,7 +133,7 @@ def _run(case, args):
     from .io.rundir import RunDirError
     from .io.snapshot import ParallelIOError
     from .log import configure
-    from .simulation import RunFailed, run
+    from .simulation import RankFailed, RunFailed, run
 
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
@@ -143,12 +144,16 @@ def _run(case, args):
             print(f"parsph: error: the job asked Slurm for {wanted} tasks (SLURM_NTASKS) but MPI "
                   f"started {comm.Get_size()} rank(s); check the srun/mpirun line", file=sys.stderr)
         return 2
+    from . import faults
+    if faults.active() and rank == 0:
+        log.warning("%s is set (%s): faults will be injected; a test hook, not for runs",
+                    faults.ENV, os.environ[faults.ENV])
+    slabs = None
     try:
         if comm.Get_size() > 1:
             # rank 0 fills the Numba cache, the others then load from it (no race)
             if rank == 0:
-                from .warmup import compile_kernels
-                log.info("kernels compiled or loaded on rank 0 in %.1f s", compile_kernels(case))
+                _warm_up(case)
             comm.Barrier()
         slabs = Slabs(comm, case)
         summary = run(case, slabs, case.output.dir, overwrite=args.overwrite, restart=args.restart)
@@ -157,19 +162,44 @@ def _run(case, args):
         if rank == 0:
             print(f"parsph: error: {exc}", file=sys.stderr)
         return 2
+    except RankFailed as exc:
+        # some ranks only, the others waiting in a collective: end them all, naming this rank
+        slabs.abort(str(exc))
+        return 1
     except RunFailed as exc:
-        # decided on globally reduced stats: the same on every rank
+        # every rank is here (a check on globally reduced values, or the failure
+        # path found that every rank failed): diagnostic and summary are written
         if rank == 0:
             print(f"parsph: run failed: {exc}", file=sys.stderr)
         return 1
-    except Exception as exc:  # noqa: BLE001 - one rank's failure ends the whole job
-        import traceback
-        traceback.print_exc()
-        print(f"parsph: rank {rank} failed: {exc}; aborting all ranks", file=sys.stderr, flush=True)
-        if comm.Get_size() > 1:
-            comm.Abort(1)
+    except Exception as exc:  # noqa: BLE001 - before the run's own failure path: no collective
+        from .decomposition.failure import abort, join
+        failed = join(comm)
+        if len(failed) == comm.Get_size():
+            if rank == 0:
+                traceback.print_exception(exc)
+                print(f"parsph: error on every rank: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 1
+        traceback.print_exception(exc)
+        missing = ", ".join(str(r) for r in range(comm.Get_size()) if r not in failed)
+        abort(comm, f"failed: {type(exc).__name__}: {exc}; rank(s) {missing} did not join "
+                    "within the timeout: aborting the job")
         return 1
     return 0 if summary["status"] == "completed" else 1
+
+
+def _warm_up(case):
+    """Rank 0 fills the Numba cache before the others start (:mod:`parsph.warmup`).
+
+    Only a cache warm-up: whatever it raises (say, a case that fails its first
+    check) is left to the run, which fails on every rank together. Raised here,
+    it would leave the other ranks waiting at the barrier for ever.
+    """
+    from .warmup import compile_kernels
+    try:
+        log.info("kernels compiled or loaded on rank 0 in %.1f s", compile_kernels(case))
+    except Exception as exc:  # noqa: BLE001 - the run itself reports it, on every rank
+        log.debug("kernel warm-up stopped (%s: %s); the run reports it", type(exc).__name__, exc)
 
 
 def _refine(text):

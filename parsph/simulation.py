@@ -9,11 +9,12 @@ import logging
 import math
 import os
 import time
+import traceback
 
 import numpy as np
 import yaml
 
-from . import __version__, driver, host
+from . import __version__, driver, faults, host
 from .case import STABLE_NUMBERS, build_case, derived_changes
 from .integrator import TimeStep, choose, drift, kick, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
@@ -26,7 +27,19 @@ log = logging.getLogger("parsph.run")
 
 
 class RunFailed(RuntimeError):
-    """The simulation became unphysical (NaN, runaway density); message says why."""
+    """The simulation became unphysical (NaN, runaway density), or every rank
+    failed at the same point (a write error); message says why. Raised on
+    every rank after the diagnostic snapshot and summary are written."""
+
+
+class RankFailed(RuntimeError):
+    """An exception on some ranks only; the others did not join the failure
+    path (:mod:`parsph.decomposition.failure`). This rank wrote what it could
+    alone; the caller aborts the job. ``failed``: the ranks that failed."""
+
+    def __init__(self, message, failed):
+        super().__init__(message)
+        self.failed = failed
 
 
 # a density error (either phase) above this is a blown-up run, not weak compressibility
@@ -297,6 +310,7 @@ class Simulation:
     def advance(self, dt):
         """One KDK step of size dt (integrator.py)."""
         p = self.parts
+        faults.at_step(self.slabs.rank, self.step, p)      # the test hook (off by default)
         t0 = time.perf_counter()
         n = p.n_owned
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
@@ -482,17 +496,28 @@ class Outputs:
             log.info("checkpoint %s (%.3g MB in %.2f s)", os.path.basename(path),
                      os.path.getsize(path) / 1e6, time.perf_counter() - t1)
 
+    def _diagnostic_fields(self):
+        p, n = self.sim.parts, self.sim.parts.n_owned
+        return {"x": p.x[:n], "v": p.v[:n], "acc": p.acc[:n], "rho": p.rho[:n], "p": p.p[:n],
+                "phase": p.phase[:n], "id": p.id[:n]}
+
     def diagnostic(self):
         """Every field of the failing step, for a look at what went wrong (collective)."""
         sim, s = self.sim, self.sim.slabs
-        p, n = sim.parts, sim.parts.n_owned
-        fields = {"x": p.x[:n], "v": p.v[:n], "acc": p.acc[:n], "rho": p.rho[:n], "p": p.p[:n],
-                  "phase": p.phase[:n], "id": p.id[:n]}
         path = os.path.join(self.run_dir, "diagnostics", f"failed_step_{sim.step:09d}.h5")
         if s.is_root():
             os.makedirs(os.path.dirname(path), exist_ok=True)
         s.barrier()
-        snapshot.write_snapshot(path, s, fields, sim.loop_state())
+        snapshot.write_snapshot(path, s, self._diagnostic_fields(), sim.loop_state())
+        return path
+
+    def local_diagnostic(self):
+        """This rank's fields alone (no collective): a rank that failed by itself."""
+        sim = self.sim
+        path = os.path.join(self.run_dir, "diagnostics",
+                            f"failed_step_{sim.step:09d}_rank{sim.slabs.rank}.h5")
+        snapshot.write_local(path, self._diagnostic_fields(),
+                             {**sim.loop_state(), "rank": sim.slabs.rank})
         return path
 
     def stats_row(self):
@@ -600,26 +625,75 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                 out.stats_row()
         if ck.at_end and stepped and status == "completed":
             out.checkpoint()
-    except RunFailed as exc:
-        # decided on globally reduced values: every rank is here, collectives are safe
-        path = out.diagnostic()
-        status = f"failed: {exc}"
-        log.error("run failed: %s; the fields of that step are in %s, the last checkpoint "
-                  "(if any) holds the last checked state", exc, os.path.relpath(path, run_dir))
+    except Exception as exc:  # noqa: BLE001 - every failure takes the failure path below
         failure = exc
-    except Exception:
-        # possibly this rank alone: no collective from here (the other ranks are
-        # elsewhere); the CLI prints the message and aborts the whole job
-        stats.close()
-        raise
     finally:
         sigterm.uninstall()
     stats.close()
-    summary = _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
-                      out.bytes, out.seconds, restart_path)
-    if failure is not None:
-        raise failure
-    return summary
+    if failure is None:
+        return _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+                       out.bytes, out.seconds, restart_path)
+    # raises RankFailed (after this rank's own writes) where some ranks did not join
+    status, failure = _fail(failure, sim, out, s, run_dir, summary)
+    with s.watchdog("the summary of the failed run"):
+        _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+                out.bytes, out.seconds, restart_path)
+    raise failure
+
+
+def _fail(exc, sim, out, s, run_dir, summary):
+    """The failure path that every rank leaves (:mod:`parsph.decomposition.failure`).
+
+    A failing check is raised on every rank at once; any other exception may be
+    this rank's alone, the others waiting in a collective. So first the ranks
+    that failed join (point-to-point, a few seconds at most). All of them: the
+    diagnostic snapshot is written together and the failure is a
+    :class:`RunFailed` on every rank. Some only: this rank writes its own
+    fields and summary.json alone and raises :class:`RankFailed`, for the CLI
+    to abort the job.
+
+    Returns
+    -------
+    (status, RunFailed) for the summary and for the caller to raise.
+    """
+    failed = s.join_failure()
+    where = f"at step {sim.step} (t+ {sim.t_plus:.4f})"
+    if len(failed) < s.size:
+        missing = [r for r in range(s.size) if r not in failed]
+        traceback.print_exception(exc)
+        msg = f"failed {where}: {type(exc).__name__}: {exc}"
+        try:
+            path = out.local_diagnostic()
+            fields = f"its fields are in {os.path.relpath(path, run_dir)}"
+        except Exception as err:  # noqa: BLE001 - on the way out: report, do not mask
+            path, fields = None, f"its fields could not be written ({err})"
+        try:
+            rundir.write_summary(run_dir, {**summary, "status": f"failed: rank {s.rank} {msg}",
+                                           "failed_ranks": failed, "steps": sim.step,
+                                           "t_end_plus": sim.t_plus, "diagnostic": path}, True)
+        except OSError as err:
+            fields += f"; summary.json could not be written ({err.strerror or err})"
+        raise RankFailed(f"{msg}; {fields}; rank(s) {', '.join(map(str, missing))} did not join "
+                         f"the failure path within {s.JOIN_SECONDS:g} s (waiting in a "
+                         "collective): aborting the job", failed) from exc
+    if not isinstance(exc, RunFailed):
+        # the same exception on every rank, e.g. a full disk: a failed run, said once
+        if s.is_root() and not isinstance(exc, OSError):
+            log.error("%s", "".join(traceback.format_exception(exc)).rstrip())
+        every = " on every rank" if s.size > 1 else ""
+        wrapped = RunFailed(f"{type(exc).__name__}{every} {where}: {exc}")
+        wrapped.__cause__ = exc
+        exc = wrapped
+    with s.watchdog("the diagnostic snapshot of the failed run"):
+        try:
+            path = out.diagnostic()
+            fields = f"the fields of that step are in {os.path.relpath(path, run_dir)}"
+        except OSError as err:
+            fields = f"the fields of that step could not be written ({err})"
+    if s.is_root():
+        log.error("run failed: %s; %s, the last checkpoint (if any) holds the last checked state",
+                  exc, fields)
+    return f"failed: {exc}", exc
 
 
 def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_bytes,

@@ -43,6 +43,7 @@ def compile_kernels(case):
     small = small_copy(case)
     sim = Simulation(small, Slabs.serial(small))
     sim.forces()
-    dt, _ = sim.global_dt()
+    # no per-step check: a failing check is for the run to report, on every rank
+    dt, _ = sim.global_dt(check=False)
     sim.advance(dt)
     return time.perf_counter() - t0

@@ -24,7 +24,7 @@ from mpi4py import MPI
 
 from ..kernels.cells import cell_order
 from ..kernels.reductions import column_abs_max, quantised_column_sums
-from . import balance, halo, migration
+from . import balance, failure, halo, migration
 
 log = logging.getLogger("parsph.decomposition")
 
@@ -205,3 +205,19 @@ class Slabs:
 
     def is_root(self):
         return self.rank == 0
+
+    # -- the failure path (:mod:`parsph.decomposition.failure`) --------------------------
+    JOIN_SECONDS = failure.JOIN_SECONDS
+
+    def join_failure(self, seconds=failure.JOIN_SECONDS):
+        """The ranks that failed as this one did (point-to-point, no collective):
+        all of them when the failure was global, e.g. a per-step check."""
+        return failure.join(self.comm, seconds)
+
+    def watchdog(self, what, seconds=failure.WRITE_SECONDS):
+        """A ``with`` guard that aborts the job if the block hangs (failure path writes)."""
+        return failure.Watchdog(self.comm, seconds, what)
+
+    def abort(self, message, code=1):
+        """Print ``message`` and end every rank of the communicator (MPI_Abort)."""
+        failure.abort(self.comm, message, code)

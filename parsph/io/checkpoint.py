@@ -48,7 +48,7 @@ def write_checkpoint(run_dir, comm, parts, state, keep):
     n = parts.n_owned
     fields = {name: getattr(parts, name)[:n] for name in CARRIED}
     path = os.path.join(d, f"ckpt_{state['step']:09d}.h5")
-    write_snapshot(path, comm, fields, {**state, "checkpoint_format": FORMAT})
+    write_snapshot(path, comm, fields, {**state, "checkpoint_format": FORMAT}, kind="checkpoint")
     if comm.Get_rank() == 0:
         for old in list_checkpoints(run_dir)[:-keep]:
             os.remove(old)

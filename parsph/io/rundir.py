@@ -121,9 +121,11 @@ def write_summary(run_dir, summary, is_root):
         with open(path) as fh:
             old = json.load(fh)
     old.update(summary)
-    with open(path + ".tmp", "w") as fh:
+    # a temporary of this process's own: a rank that failed alone writes it too
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, "w") as fh:
         json.dump(old, fh, indent=2)
-    os.replace(path + ".tmp", path)
+    os.replace(tmp, path)
 
 
 def read_stats(run_dir):

@@ -12,7 +12,7 @@ import os
 import h5py
 import numpy as np
 
-from .. import __version__
+from .. import __version__, faults
 from . import communicator
 
 H5PY_MPI_BUILD = ("CC=mpicc HDF5_MPI=ON HDF5_PKGCONFIG_NAME=hdf5-openmpi "
@@ -21,6 +21,12 @@ H5PY_MPI_BUILD = ("CC=mpicc HDF5_MPI=ON HDF5_PKGCONFIG_NAME=hdf5-openmpi "
 
 class ParallelIOError(RuntimeError):
     pass
+
+
+class WriteError(OSError):
+    """A snapshot or checkpoint that could not be written (a full disk, a quota);
+    the message names the file. Written to ``<name>.tmp`` first, so the files
+    written before it, the last checkpoint among them, are untouched."""
 
 
 def require_parallel_hdf5(comm):
@@ -55,7 +61,7 @@ def _write_rows(dset, offset, arr):
         dset.id.write(mspace, fspace, np.zeros(shape, arr.dtype), dxpl=dset._dxpl)
 
 
-def write_snapshot(path, comm, fields, attrs, compression=None):
+def write_snapshot(path, comm, fields, attrs, compression=None, kind="snapshot"):
     """Write ``fields`` (this rank's owned rows) into one file at ``path``.
 
     Parameters
@@ -66,7 +72,27 @@ def write_snapshot(path, comm, fields, attrs, compression=None):
     attrs : dict of root attributes
     compression : None or a gzip level 1-9 (chunked datasets; with several
         ranks the writes are collective, as parallel HDF5 requires for filters)
+    kind : 'snapshot' or 'checkpoint' (the message of a failed write; the test hook)
+
+    Raises
+    ------
+    WriteError
+        The file could not be written (its ``.tmp`` is removed where possible).
     """
+    try:
+        _write(path, comm, fields, attrs, compression, kind)
+    except OSError as exc:
+        if isinstance(exc, WriteError):
+            raise
+        try:        # a partial file on a full disk only takes the space a restart needs
+            os.remove(path + ".tmp")
+        except OSError:
+            pass
+        raise WriteError(f"writing the {kind} {path} failed: {exc.strerror or exc}; the files "
+                         "written before it (snapshots, checkpoints) are untouched") from exc
+
+
+def _write(path, comm, fields, attrs, compression, kind):
     comm = communicator(comm)
     n_local = len(next(iter(fields.values()))) if fields else 0
     size = comm.Get_size()
@@ -96,10 +122,25 @@ def write_snapshot(path, comm, fields, attrs, compression=None):
             fh.attrs[k] = v
         fh.attrs["version"] = __version__
         fh.attrs["n_ranks"] = size
+        faults.at_write(kind, comm.Get_rank(), attrs.get("step"), path)
     comm.Barrier()
     if comm.Get_rank() == 0:
         os.replace(path + ".tmp", path)
     comm.Barrier()
+
+
+def write_local(path, fields, attrs):
+    """This rank's ``fields`` alone into ``path`` (serial HDF5, no collective): what
+    a rank that failed on its own can still write while the others wait elsewhere."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with h5py.File(path + ".tmp", "w") as fh:
+        grp = fh.create_group("particles")
+        for name, arr in fields.items():
+            grp.create_dataset(name, data=np.ascontiguousarray(arr))
+        for k, v in attrs.items():
+            fh.attrs[k] = v
+        fh.attrs["version"] = __version__
+    os.replace(path + ".tmp", path)
 
 
 def read_snapshot(path):
