@@ -36,6 +36,22 @@ def test_shared_body_has_the_cluster_settings():
     assert "--dependency=afterany" in chain
 
 
+def test_study_template_signals_before_the_limit_and_kills_on_a_bad_exit():
+    """A study job killed at its limit keeps its running case's work (SIGTERM to the
+    job steps, two minutes before, parsph checkpoints and stops), and one failing
+    rank ends its srun step at once (SLURM_KILL_BAD_EXIT, srun's --kill-on-bad-exit)."""
+    text = open(os.path.join(JOBS, "study.slurm")).read()
+    signal = _sbatch(text, "signal")
+    assert signal is not None and re.fullmatch(r"TERM@(\d+)", signal), signal
+    # not B: (the batch shell only): the case's ranks must receive it
+    assert 60 <= int(signal.split("@")[1]) <= 600
+    assert re.search(r"^export SLURM_KILL_BAD_EXIT=1$", text, re.M)
+    assert 'launcher: "srun --kill-on-bad-exit=1 -n {ranks}"' in text
+    # the directives come before the first command, where sbatch reads them
+    first_command = re.search(r"^[^#\n]", text, re.M).start()
+    assert text.index("#SBATCH --signal=") < first_command
+
+
 @pytest.mark.parametrize("name", TEMPLATES)
 def test_template_rank_count_fits_its_case(name):
     text = open(os.path.join(JOBS, name)).read()
