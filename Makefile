@@ -10,7 +10,7 @@ export OMPI_MCA_rmaps_base_oversubscribe := 1
 NP ?= 2
 DEMO_DIR ?= runs/demo_rp2d_L64
 
-.PHONY: setup setup-test demo test test-slow test-scale check bench clean
+.PHONY: setup setup-test demo test test-slow test-scale test-faults check bench clean
 
 setup:
 	@bash scripts/setup.sh
@@ -45,6 +45,15 @@ test-scale: setup
 	$(MPIRUN) -n 13 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(MPIRUN) -n 16 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
 	$(PY) -m pytest -q tests/scale
+
+# the fault-injection suite on real mpirun jobs (docs/validation.md, Reliability):
+# the whole job SIGKILLed 5 times at random moments and continued bit for bit, one
+# rank SIGKILLed, an exception on one rank, failing checks at step 0 and later on 2
+# and 3 ranks, a kill inside a checkpoint write, a full disk during a snapshot; about
+# 5 minutes. -s prints the table's rows (FAULT-TABLE); make test runs its short form
+# (tests/integration/test_faults_short.py)
+test-faults: setup
+	$(PY) -m pytest -q -s -p no:cacheprovider tests/faults
 
 test-slow: setup
 	$(PY) -m pytest -q tests/validation -m slow

@@ -25,6 +25,7 @@ its log. The hook reads no MPI: its callers pass their rank.
 import errno
 import os
 import signal
+import sys
 
 ENV = "PARSPH_TEST_INJECT_FAULT"
 POINTS = {"raise": "step", "nan": "step", "kill": "checkpoint", "enospc": "snapshot"}
@@ -79,6 +80,9 @@ def _due(point, rank, step):
         if f["step"] is not None and (step is None or step < f["step"]):
             continue
         _fired.add(k)
+        # said at the moment it fires: the suite times the exit from this line
+        print(f"parsph: test hook: injecting {f['text']!r} on rank {rank} at step {step}",
+              file=sys.stderr, flush=True)
         return f
     return None
 

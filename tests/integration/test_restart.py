@@ -124,3 +124,24 @@ def test_restart_refuses_a_cadence_that_would_overwrite_snapshots(tmp_path):
     longer = build_case({**raw, "time": {**raw["time"], "max_steps": 40, "output_every": 5.0}})
     with pytest.raises(checkpoint.CheckpointError, match="time.output_every changed from 1e-09 to 5"):
         run(longer, Slabs(MPI.COMM_SELF, longer), str(tmp_path / "a"), restart="latest")
+
+
+def test_restarts_between_neighbour_builds_repeat_the_run_bit_for_bit(tmp_path):
+    """Three restarts in a row, each from a checkpoint written between two
+    neighbour-list builds (its travel is past 0: no build at that step): the
+    first build after a restart rebuilds the list of the last build (from the
+    checkpoint's x_build), so the run ends as the uninterrupted one, bit for bit.
+    A list built from the restart's own positions holds other candidates beyond
+    2h, and the per-list flags (the one-phase acceleration loop) then round
+    differently."""
+    _run(tmp_path / "a", 100)
+    for steps in (33, 47, 71):
+        _run(tmp_path / "b", steps, restart=None if steps == 33 else "latest")
+        with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1]) as fh:
+            assert int(fh.attrs["step"]) == steps and float(fh.attrs["travel"]) > 0.0
+    summary = _run(tmp_path / "b", 100, restart="latest")
+    assert summary["status"] == "completed" and summary["steps"] == 100
+    a = _state(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1])
+    b = _state(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1])
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
