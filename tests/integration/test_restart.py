@@ -126,22 +126,35 @@ def test_restart_refuses_a_cadence_that_would_overwrite_snapshots(tmp_path):
         run(longer, Slabs(MPI.COMM_SELF, longer), str(tmp_path / "a"), restart="latest")
 
 
+
 def test_restarts_between_neighbour_builds_repeat_the_run_bit_for_bit(tmp_path):
-    """Three restarts in a row, each from a checkpoint written between two
-    neighbour-list builds (its travel is past 0: no build at that step): the
-    first build after a restart rebuilds the list of the last build (from the
-    checkpoint's x_build), so the run ends as the uninterrupted one, bit for bit.
-    A list built from the restart's own positions holds other candidates beyond
-    2h, and the per-list flags (the one-phase acceleration loop) then round
-    differently."""
-    _run(tmp_path / "a", 100)
-    for steps in (33, 47, 71):
-        _run(tmp_path / "b", steps, restart=None if steps == 33 else "latest")
+    """The 2D column (L/h = 32, 4 096 particles, 406 steps to t+ 0.1) continued
+    twice, each time from a checkpoint written between two neighbour-list builds
+    (its travel is past 0: no build at that step), ends as the uninterrupted run,
+    bit for bit. The first build after a restart rebuilds the list of the last
+    build (from the checkpoint's x_build): a list built from the restart's own
+    positions holds other candidates beyond 2h, the per-list flags (the
+    one-phase acceleration loop) differ, and the run had ended 1.1e-16 away in v."""
+    from parsph.case import load_case
+
+    from ..conftest import CASES
+
+    def column(run_dir, max_steps, restart=None):
+        case = load_case(os.path.join(CASES, "rp2d_L64.yaml"),
+                         ["resolution.L_over_h=32", "time.end=0.1", "checkpoint.every_steps=100",
+                          "checkpoint.every_minutes=null", f"time.max_steps={max_steps}",
+                          f"output.dir={run_dir}"])
+        return run(case, Slabs(MPI.COMM_SELF, case), str(run_dir), overwrite=restart is None,
+                   restart=restart)
+
+    column(tmp_path / "a", 10 ** 6)
+    for steps in (133, 250):
+        column(tmp_path / "b", steps, restart=None if steps == 133 else "latest")
         with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1]) as fh:
             assert int(fh.attrs["step"]) == steps and float(fh.attrs["travel"]) > 0.0
-    summary = _run(tmp_path / "b", 100, restart="latest")
-    assert summary["status"] == "completed" and summary["steps"] == 100
+    summary = column(tmp_path / "b", 10 ** 6, restart="latest")
+    assert summary["status"] == "completed" and summary["steps"] == 406
     a = _state(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1])
     b = _state(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1])
     for k in a:
-        assert np.array_equal(a[k], b[k]), k
+        assert np.array_equal(a[k], b[k]), f"{k}: {np.abs(a[k] - b[k]).max():.3g}"
