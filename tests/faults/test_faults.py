@@ -167,15 +167,16 @@ def test_kill_during_a_checkpoint_write_continues_from_the_previous_one(tmp_path
     run_dir = tmp_path / "run"
     job = Job(2, run_dir, args=["--overwrite"], fault="kill:rank=0:step=300")
     rc = job.wait(120)
-    assert rc != 0 and not job.survivors(), job.output[-3000:]
+    took = job.ended - job.first("test hook: injecting")
+    assert rc != 0 and took < EXIT_SECONDS and not job.survivors(), job.output[-3000:]
     names = sorted(os.listdir(os.path.join(run_dir, "checkpoints")))
     assert "ckpt_000000300.h5" not in names and "ckpt_000000150.h5" in names, names
     job = _continue(2, run_dir)
     assert f"restart from {run_dir}/checkpoints/ckpt_000000150.h5 at step 150" in job.output
     diff = max_difference(straight[1], final_state(run_dir)[1])
     report({"fault": "SIGKILL of rank 0 during the checkpoint write at step 300", "injected": 1,
-            "continued_from_step": 150, "max_abs_difference_x_v": diff, "exit_status": rc,
-            "left_behind": [n for n in names if n.endswith(".tmp")]})
+            "exit_seconds": took, "continued_from_step": 150, "max_abs_difference_x_v": diff,
+            "exit_status": rc, "left_behind": [n for n in names if n.endswith(".tmp")]})
     assert diff == 0.0
 
 
