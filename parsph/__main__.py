@@ -164,7 +164,7 @@ def _run(case, args):
         return 2
     except RankFailed as exc:
         # some ranks only, the others waiting in a collective: end them all, naming this rank
-        slabs.abort(str(exc))
+        slabs.abort(f"parsph: rank {rank} failed: {exc.__cause__}; aborting all ranks ({exc})")
         return 1
     except RunFailed as exc:
         # every rank is here (a check on globally reduced values, or the failure
@@ -182,8 +182,8 @@ def _run(case, args):
             return 1
         traceback.print_exception(exc)
         missing = ", ".join(str(r) for r in range(comm.Get_size()) if r not in failed)
-        abort(comm, f"failed: {type(exc).__name__}: {exc}; rank(s) {missing} did not join "
-                    "within the timeout: aborting the job")
+        abort(comm, f"parsph: rank {rank} failed: {exc}; aborting all ranks ({type(exc).__name__}; "
+                    f"rank(s) {missing} did not join the failure path within the timeout)")
         return 1
     return 0 if summary["status"] == "completed" else 1
 

@@ -35,7 +35,8 @@ class RunFailed(RuntimeError):
 class RankFailed(RuntimeError):
     """An exception on some ranks only; the others did not join the failure
     path (:mod:`parsph.decomposition.failure`). This rank wrote what it could
-    alone; the caller aborts the job. ``failed``: the ranks that failed."""
+    alone; the caller aborts the job. ``failed``: the ranks that failed; the
+    exception itself is ``__cause__``."""
 
     def __init__(self, message, failed):
         super().__init__(message)
@@ -673,9 +674,9 @@ def _fail(exc, sim, out, s, run_dir, summary):
                                            "t_end_plus": sim.t_plus, "diagnostic": path}, True)
         except OSError as err:
             fields += f"; summary.json could not be written ({err.strerror or err})"
-        raise RankFailed(f"{msg}; {fields}; rank(s) {', '.join(map(str, missing))} did not join "
-                         f"the failure path within {s.JOIN_SECONDS:g} s (waiting in a "
-                         "collective): aborting the job", failed) from exc
+        raise RankFailed(f"{where}, {type(exc).__name__}; {fields}; rank(s) "
+                         f"{', '.join(map(str, missing))} did not join the failure path within "
+                         f"{s.JOIN_SECONDS:g} s (waiting in a collective)", failed) from exc
     if not isinstance(exc, RunFailed):
         # the same exception on every rank, e.g. a full disk: a failed run, said once
         if s.is_root() and not isinstance(exc, OSError):

@@ -71,8 +71,8 @@ def join(comm, seconds=JOIN_SECONDS):
 
 
 def abort(comm, message, code=1):
-    """Print ``message`` (this rank's) and abort every rank of ``comm``; does not return."""
-    print(f"parsph: rank {comm.Get_rank()}: {message}", file=sys.stderr, flush=True)
+    """Print ``message`` (one line, as given) and abort every rank of ``comm``; does not return."""
+    print(message, file=sys.stderr, flush=True)
     comm.Abort(code)
 
 
@@ -90,8 +90,8 @@ class Watchdog:
         self._timer = None
 
     def _fire(self):
-        abort(self.comm, f"{self.what} did not finish within {self.seconds:g} s; "
-                         "aborting the job")
+        abort(self.comm, f"parsph: rank {self.comm.Get_rank()}: {self.what} did not finish "
+                         f"within {self.seconds:g} s; aborting all ranks")
 
     def __enter__(self):
         if self.comm.Get_size() > 1:

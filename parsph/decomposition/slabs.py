@@ -219,5 +219,5 @@ class Slabs:
         return failure.Watchdog(self.comm, seconds, what)
 
     def abort(self, message, code=1):
-        """Print ``message`` and end every rank of the communicator (MPI_Abort)."""
+        """Print ``message`` (one line) and end every rank of the communicator (MPI_Abort)."""
         failure.abort(self.comm, message, code)

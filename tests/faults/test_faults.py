@@ -116,7 +116,8 @@ def test_exception_on_one_rank_ends_every_rank_within_10_s_naming_it(tmp_path, r
     report({"fault": f"exception on rank {rank} of {ranks} at step 30", "injected": 1,
             "exit_seconds": took, "exit_status": rc})
     assert rc != 0 and took < EXIT_SECONDS and not job.survivors(), job.output[-3000:]
-    assert f"parsph: rank {rank}: failed at step 30" in job.output
+    assert f"parsph: rank {rank} failed: injected fault" in job.output
+    assert "aborting all ranks (at step 30 " in job.output
     assert "did not join the failure path" in job.output
     s = summary(run_dir)
     assert s["status"].startswith(f"failed: rank {rank} failed at step 30")

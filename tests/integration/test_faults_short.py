@@ -32,7 +32,8 @@ def test_an_exception_on_one_rank_ends_every_rank_within_10_s_naming_it(tmp_path
     rc = job.wait(120)
     took = job.ended - job.first("test hook: injecting")
     assert rc != 0 and took < EXIT_SECONDS and not job.survivors(), job.output[-3000:]
-    assert "parsph: rank 1: failed at step 30" in job.output
+    assert "parsph: rank 1 failed: injected fault" in job.output
+    assert "aborting all ranks (at step 30 " in job.output
     assert summary(tmp_path / "run")["failed_ranks"] == [1]
 
 
