@@ -195,11 +195,13 @@ def _warm_up(case):
     check) is left to the run, which fails on every rank together. Raised here,
     it would leave the other ranks waiting at the barrier for ever.
     """
+    from . import faults
     from .warmup import compile_kernels
     try:
         log.info("kernels compiled or loaded on rank 0 in %.1f s", compile_kernels(case))
     except Exception as exc:  # noqa: BLE001 - the run itself reports it, on every rank
         log.debug("kernel warm-up stopped (%s: %s); the run reports it", type(exc).__name__, exc)
+    faults.reset()      # a test fault the warm-up's step met is still the run's to meet
 
 
 def _refine(text):

@@ -71,6 +71,11 @@ def active():
     return parse(os.environ.get(ENV, ""))
 
 
+def reset():
+    """Forget which faults fired: the warm-up's steps on rank 0 are not the run's."""
+    _fired.clear()
+
+
 def _due(point, rank, step):
     for k, f in enumerate(active()):
         if f["point"] != point or k in _fired:
