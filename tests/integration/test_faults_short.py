@@ -68,3 +68,31 @@ def test_max_steps_and_sigkill_restarts_on_3_then_2_ranks_are_bit_for_bit(tmp_pa
     assert "at step 300" in job.output
     step, got = final_state(run_dir)
     assert step == straight[0] and max_difference(straight[1], got) == 0.0
+
+
+def test_the_watchdog_aborts_a_collective_that_a_rank_never_joins(tmp_path):
+    """The failure path's guard (decomposition.failure.Watchdog): rank 0 waits in
+    a barrier that rank 1 reaches only after 30 s; the timer thread aborts the
+    job after 1 s, naming the rank and what hung."""
+    import subprocess
+    import sys
+    import time
+
+    from ..helpers import MPI_ENV
+
+    script = tmp_path / "hang.py"
+    script.write_text("import time\nfrom mpi4py import MPI\n"
+                      "from parsph.decomposition.failure import Watchdog\n"
+                      "comm = MPI.COMM_WORLD\n"
+                      "if comm.Get_rank() == 0:\n"
+                      "    with Watchdog(comm, 1.0, 'the test barrier'):\n"
+                      "        comm.Barrier()\n"
+                      "else:\n"
+                      "    time.sleep(30)\n"
+                      "    comm.Barrier()\n")
+    t0 = time.monotonic()
+    r = subprocess.run(["mpirun", "--oversubscribe", "-n", "2", sys.executable, str(script)],
+                       env=MPI_ENV, capture_output=True, text=True, timeout=60)
+    took = time.monotonic() - t0
+    assert r.returncode != 0 and took < 20, (took, r.stderr[-2000:])
+    assert "parsph: rank 0: the test barrier did not finish within 1 s; aborting all ranks" in r.stderr
