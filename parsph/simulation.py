@@ -9,11 +9,12 @@ import logging
 import math
 import os
 import time
+import traceback
 
 import numpy as np
 import yaml
 
-from . import __version__, driver, host
+from . import __version__, driver, faults, host
 from .case import STABLE_NUMBERS, build_case, derived_changes
 from .integrator import TimeStep, choose, drift, drift_transport, kick, max_norm, two_largest_displacements
 from .io import checkpoint, rundir, snapshot, xdmf
@@ -26,7 +27,20 @@ log = logging.getLogger("parsph.run")
 
 
 class RunFailed(RuntimeError):
-    """The simulation became unphysical (NaN, runaway density); message says why."""
+    """The simulation became unphysical (NaN, runaway density), or every rank
+    failed at the same point (a write error); message says why. Raised on
+    every rank after the diagnostic snapshot and summary are written."""
+
+
+class RankFailed(RuntimeError):
+    """An exception on some ranks only; the others did not join the failure
+    path (:mod:`parsph.decomposition.failure`). This rank wrote what it could
+    alone; the caller aborts the job. ``failed``: the ranks that failed; the
+    exception itself is ``__cause__``."""
+
+    def __init__(self, message, failed):
+        super().__init__(message)
+        self.failed = failed
 
 
 # a density error (either phase) above this is a blown-up run, not weak compressibility
@@ -101,12 +115,24 @@ class Simulation:
     # -- one force evaluation ------------------------------------------------------------
     def forces(self):
         s, p = self.slabs, self.parts
-        forced = self.force_rebuild
-        rebuild = forced or self.travel >= self.skin
-        if rebuild:
-            # the first build after a restart neither wraps nor resets the travel,
-            # so later builds (and wraps) fall on the same steps as without it
-            s.rebuild(p, wrap=not forced)
+        due = self.travel >= self.skin
+        # a restart whose first step is a build step anyway builds as the uninterrupted run does
+        forced = self.force_rebuild and not due
+        rebuild = forced or due
+        if forced:
+            # the first build after a restart rebuilds the uninterrupted run's list:
+            # from the positions of its last build (x_build, in the checkpoint), not
+            # from today's. A list from today's positions holds other candidates
+            # beyond 2h, so other per-list flags (n_liquid picks the one-phase
+            # acceleration loop, whose vectorised sums round differently) and the
+            # run drifts from the uninterrupted one (1e-6 after five restarts).
+            # x and x_build swap places for the build; x_build carries the current
+            # positions through the migration. Neither wraps nor resets the travel,
+            # so later builds (and wraps) fall on the same steps as without a restart.
+            p.x, p.x_build = p.x_build, p.x
+            s.rebuild(p, wrap=False)
+        elif rebuild:
+            s.rebuild(p)
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
@@ -114,11 +140,19 @@ class Simulation:
         if rebuild:
             self.nbr = build_neighbour_list(p.x, p.n_owned, lo, length, periodic,
                                             self.support + self.skin, ids=p.id)
-            if not forced:
+            if forced:
+                # back to the current positions: the owned ones from x_build, the
+                # ghosts' from their owners (the shift of the plan just made)
+                n = p.n_owned
+                built = p.x[:n].copy()
+                p.x[:n] = p.x_build
+                p.x_build = built
+                s.refresh(p, ["x"])
+            else:
                 self.travel = 0.0
                 p.x_build = p.x[:p.n_owned].copy()
-            self.force_rebuild = False
             self.n_builds += 1
+        self.force_rebuild = False
         nbr = self.nbr
         t2 = time.perf_counter()
         self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
@@ -278,6 +312,7 @@ class Simulation:
     def advance(self, dt):
         """One KDK step of size dt (integrator.py)."""
         p = self.parts
+        faults.at_step(self.slabs.rank, self.step, p)      # the test hook (off by default)
         t0 = time.perf_counter()
         n = p.n_owned
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
@@ -473,17 +508,28 @@ class Outputs:
             log.info("checkpoint %s (%.3g MB in %.2f s)", os.path.basename(path),
                      os.path.getsize(path) / 1e6, time.perf_counter() - t1)
 
+    def _diagnostic_fields(self):
+        p, n = self.sim.parts, self.sim.parts.n_owned
+        return {"x": p.x[:n], "v": p.v[:n], "acc": p.acc[:n], "rho": p.rho[:n], "p": p.p[:n],
+                "phase": p.phase[:n], "id": p.id[:n]}
+
     def diagnostic(self):
         """Every field of the failing step, for a look at what went wrong (collective)."""
         sim, s = self.sim, self.sim.slabs
-        p, n = sim.parts, sim.parts.n_owned
-        fields = {"x": p.x[:n], "v": p.v[:n], "acc": p.acc[:n], "rho": p.rho[:n], "p": p.p[:n],
-                  "phase": p.phase[:n], "id": p.id[:n]}
         path = os.path.join(self.run_dir, "diagnostics", f"failed_step_{sim.step:09d}.h5")
         if s.is_root():
             os.makedirs(os.path.dirname(path), exist_ok=True)
         s.barrier()
-        snapshot.write_snapshot(path, s, fields, sim.loop_state())
+        snapshot.write_snapshot(path, s, self._diagnostic_fields(), sim.loop_state())
+        return path
+
+    def local_diagnostic(self):
+        """This rank's fields alone (no collective): a rank that failed by itself."""
+        sim = self.sim
+        path = os.path.join(self.run_dir, "diagnostics",
+                            f"failed_step_{sim.step:09d}_rank{sim.slabs.rank}.h5")
+        snapshot.write_local(path, self._diagnostic_fields(),
+                             {**sim.loop_state(), "rank": sim.slabs.rank})
         return path
 
     def stats_row(self):
@@ -594,26 +640,75 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
                 out.stats_row()
         if ck.at_end and stepped and status == "completed":
             out.checkpoint()
-    except RunFailed as exc:
-        # decided on globally reduced values: every rank is here, collectives are safe
-        path = out.diagnostic()
-        status = f"failed: {exc}"
-        log.error("run failed: %s; the fields of that step are in %s, the last checkpoint "
-                  "(if any) holds the last checked state", exc, os.path.relpath(path, run_dir))
+    except Exception as exc:  # noqa: BLE001 - every failure takes the failure path below
         failure = exc
-    except Exception:
-        # possibly this rank alone: no collective from here (the other ranks are
-        # elsewhere); the CLI prints the message and aborts the whole job
-        stats.close()
-        raise
     finally:
         sigterm.uninstall()
     stats.close()
-    summary = _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
-                      out.bytes, out.seconds, restart_path)
-    if failure is not None:
-        raise failure
-    return summary
+    if failure is None:
+        return _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+                       out.bytes, out.seconds, restart_path)
+    # raises RankFailed (after this rank's own writes) where some ranks did not join
+    status, failure = _fail(failure, sim, out, s, run_dir, summary)
+    with s.watchdog("the summary of the failed run"):
+        _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+                out.bytes, out.seconds, restart_path)
+    raise failure
+
+
+def _fail(exc, sim, out, s, run_dir, summary):
+    """The failure path that every rank leaves (:mod:`parsph.decomposition.failure`).
+
+    A failing check is raised on every rank at once; any other exception may be
+    this rank's alone, the others waiting in a collective. So first the ranks
+    that failed join (point-to-point, a few seconds at most). All of them: the
+    diagnostic snapshot is written together and the failure is a
+    :class:`RunFailed` on every rank. Some only: this rank writes its own
+    fields and summary.json alone and raises :class:`RankFailed`, for the CLI
+    to abort the job.
+
+    Returns
+    -------
+    (status, RunFailed) for the summary and for the caller to raise.
+    """
+    failed = s.join_failure()
+    where = f"at step {sim.step} (t+ {sim.t_plus:.4f})"
+    if len(failed) < s.size:
+        missing = [r for r in range(s.size) if r not in failed]
+        traceback.print_exception(exc)
+        msg = f"failed {where}: {type(exc).__name__}: {exc}"
+        try:
+            path = out.local_diagnostic()
+            fields = f"its fields are in {os.path.relpath(path, run_dir)}"
+        except Exception as err:  # noqa: BLE001 - on the way out: report, do not mask
+            path, fields = None, f"its fields could not be written ({err})"
+        try:
+            rundir.write_summary(run_dir, {**summary, "status": f"failed: rank {s.rank} {msg}",
+                                           "failed_ranks": failed, "steps": sim.step,
+                                           "t_end_plus": sim.t_plus, "diagnostic": path}, True)
+        except OSError as err:
+            fields += f"; summary.json could not be written ({err.strerror or err})"
+        raise RankFailed(f"{where}, {type(exc).__name__}; {fields}; rank(s) "
+                         f"{', '.join(map(str, missing))} did not join the failure path within "
+                         f"{s.JOIN_SECONDS:g} s (waiting in a collective)", failed) from exc
+    if not isinstance(exc, RunFailed):
+        # the same exception on every rank, e.g. a full disk: a failed run, said once
+        if s.is_root() and not isinstance(exc, OSError):
+            log.error("%s", "".join(traceback.format_exception(exc)).rstrip())
+        every = " on every rank" if s.size > 1 else ""
+        wrapped = RunFailed(f"{type(exc).__name__}{every} {where}: {exc}")
+        wrapped.__cause__ = exc
+        exc = wrapped
+    with s.watchdog("the diagnostic snapshot of the failed run"):
+        try:
+            path = out.diagnostic()
+            fields = f"the fields of that step are in {os.path.relpath(path, run_dir)}"
+        except OSError as err:
+            fields = f"the fields of that step could not be written ({err})"
+    if s.is_root():
+        log.error("run failed: %s; %s, the last checkpoint (if any) holds the last checked state",
+                  exc, fields)
+    return f"failed: {exc}", exc
 
 
 def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_bytes,
