@@ -37,15 +37,16 @@ def _separation(x, a, b, length, periodic, dim3):
     return dx, dy, dz, dx * dx + dy * dy + dz * dz
 
 
-# Two kinds of list. The Verlet list holds the candidates within 2h + skin; a
-# restart rebuilds it at once, so its candidates beyond 2h differ from the
-# uninterrupted run's. Stage 1 sums over it in list order with no fastmath, so
-# those candidates add exact zeros, and it writes the support list: the
+# Two kinds of list. The Verlet list holds the candidates within 2h + skin, as
+# of its build (a restart rebuilds the last build's list from x_build, which
+# the checkpoint carries, because the per-list flags of neighbour_list_flags
+# depend on it). Stage 1 sums over it in list order with no fastmath, so
+# candidates beyond 2h add exact zeros, and it writes the support list: the
 # candidates with W > 0 now, in the same (id) order. That list is a function of
 # the positions alone, the same after a restart and on any rank count, so
 # stages 3-5 sum over it with vectorised ('reassoc') reductions and stay bit for
 # bit reproducible (a vectorised sum over the Verlet list would split its terms
-# differently after a restart). Stage 2 scatters band flags, which does not
+# differently for lists built at other times). Stage 2 scatters band flags, which does not
 # vectorise; it runs over the support list in order.
 _VEC = {"reassoc", "contract"}
 
