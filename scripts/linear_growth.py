@@ -2,7 +2,7 @@
 
     python scripts/linear_growth.py RUN_DIR [--from T0] [--to T1]
 
-Prints the fitted w t_c (A = c1 exp(w t) + c2 exp(-w t), parsph/post/linear_growth.py),
+Prints the fitted w t_c (A = c sinh(w t), parsph/post/linear_growth.py),
 the theory's and their relative difference, and the amplitudes per snapshot.
 """
 import argparse
@@ -22,11 +22,11 @@ def main():
     import yaml
     case = yaml.safe_load(read_snapshot_rows(list_snapshots(a.run_dir)[0], [])[1]["case"])
     sel = (t >= a.t0 - 1e-9) & (t <= a.t1 + 1e-9)
-    w, c1, c2 = fit_growth(t[sel], amp[sel])
+    w, c = fit_growth(t[sel], amp[sel])
     theory = theory_for(case)
     print(json.dumps({"fit_t_plus": [a.t0, a.t1], "omega_tc_fit": w, "omega_tc_theory": theory,
-                      "relative_difference": w / theory - 1.0, "c1": c1, "c2": c2,
-                      "misfit": fit_misfit(t[sel], amp[sel], w, c1, c2),
+                      "relative_difference": w / theory - 1.0, "c": c,
+                      "misfit": fit_misfit(t[sel], amp[sel], w, c),
                       "t_plus": t.round(4).tolist(), "amplitude_over_r0": amp.round(6).tolist()},
                      indent=1))
 

@@ -21,9 +21,9 @@ A = |sum_p dr^3 exp(-i k x_p)| / (pi r0 L) (:func:`volume_mode_amplitude`).
 It follows the particles' axial positions continuously (binned counts move
 only when a particle crosses a bin face, too coarsely for a disturbance of a
 few percent of r0); to first order in A it is the radius mode. In linear
-theory A = c1 exp(w t) + c2 exp(-w t) once the start's viscous transient has
-decayed; :func:`fit_growth` fits w, c1, c2 by least squares and reports how
-well the curve follows that form.
+theory A = c sinh(w t) from a start with A(0) = 0 (up to the start's fast
+viscous transient); :func:`fit_growth` fits w and c by least squares and
+:func:`fit_misfit` says how well the curve follows that form.
 """
 import math
 
@@ -68,32 +68,33 @@ def mode_amplitude(radii, L, wavenumber=1):
 
 
 def fit_growth(t, amplitude):
-    """(w, c1, c2) of A = c1 exp(w t) + c2 exp(-w t) by least squares
-    (linear in c1, c2 for each w; w by a bounded scalar search)."""
+    """(w, c) of A = c sinh(w t) by least squares (c linear for each w, w by a
+    bounded scalar search). The start sets A(0) = 0 and dA/dt; a free
+    c1 exp(w t) + c2 exp(-w t) trades w against c1 + c2 where w t is small and
+    is ill-conditioned over t+ 0.6-3."""
     from scipy.optimize import minimize_scalar
 
     t = np.asarray(t, float)
     a = np.asarray(amplitude, float)
 
     def residual(w):
-        m = np.column_stack([np.exp(w * t), np.exp(-w * t)])
-        c, *_ = np.linalg.lstsq(m, a, rcond=None)
-        return float(((m @ c - a) ** 2).sum()), c
+        s = np.sinh(w * t)
+        c = float(s @ a / (s @ s))
+        return float(((c * s - a) ** 2).sum()), c
 
     res = minimize_scalar(lambda w: residual(w)[0], bounds=(1e-3, 5.0), method="bounded",
                           options={"xatol": 1e-6})
     w = float(res.x)
-    c = residual(w)[1]
-    return w, float(c[0]), float(c[1])
+    return w, residual(w)[1]
 
 
-def fit_misfit(t, amplitude, w, c1, c2):
+def fit_misfit(t, amplitude, w, c):
     """RMS of the fit's residual over the largest amplitude: how closely the
-    curve follows c1 exp(w t) + c2 exp(-w t) (a curve that grows linearly, or
-    slower and slower, is fitted by some w but leaves a residual of a few %)."""
+    curve follows c sinh(w t) (a curve that grows linearly, or slower and
+    slower, is fitted by some w but leaves a residual of a few %)."""
     t = np.asarray(t, float)
     a = np.asarray(amplitude, float)
-    res = c1 * np.exp(w * t) + c2 * np.exp(-w * t) - a
+    res = c * np.sinh(w * t) - a
     return float(np.sqrt((res ** 2).mean()) / np.abs(a).max())
 
 

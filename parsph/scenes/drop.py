@@ -63,9 +63,20 @@ def liquid_mask(x, dim, L, R, mode=0, amplitude=0.0):
     return r <= bound
 
 
+def mode_speed(dim, R, sigma, rho_l, mode, amplitude):
+    """Peak surface speed |a| omega_n R of a shape mode n >= 2 (Lamb 1932, art. 275,
+    inviscid, gas neglected: omega_n^2 = n (n^2 - 1) sigma / (rho_l R^3) in 2D,
+    n (n - 1) (n + 2) sigma / (rho_l R^3) in 3D); 0 without one."""
+    if mode < 2 or amplitude == 0.0 or sigma <= 0.0:
+        return 0.0
+    k = mode * (mode * mode - 1) if dim == 2 else mode * (mode - 1) * (mode + 2)
+    return abs(amplitude) * math.sqrt(k * sigma / (rho_l * R ** 3)) * R
+
+
 def scales(dim, h, dr, n_side, flow, params, L=1.0, rho_l=1.0):
     """Dimensional scales: sigma and mu_l as given, t_c = sqrt(rho_l R^D / sigma),
-    the Laplace pressure (D - 1) sigma / R and the liquid's speed."""
+    the Laplace pressure (D - 1) sigma / R and the liquid's speed: its
+    translation or its shape mode's (:func:`mode_speed`), whichever is larger."""
     R = params["radius"]
     sigma = flow["sigma"]
     vel = params["velocity"] or [0.0] * dim
@@ -75,7 +86,8 @@ def scales(dim, h, dr, n_side, flow, params, L=1.0, rho_l=1.0):
         "sigma": sigma,
         "mu_l": flow["mu_l"],
         "t_c": math.sqrt(rho_l * R ** dim / sigma) if sigma > 0 else math.inf,
-        "velocity_scale": math.sqrt(sum(c * c for c in vel)),
+        "velocity_scale": max(math.sqrt(sum(c * c for c in vel)),
+                              mode_speed(dim, R, sigma, rho_l, params["mode"], params["amplitude"])),
         "capillary_pressure": (dim - 1) * sigma / R,
         "transient_rate": 0.0,
         "two_phase": True,

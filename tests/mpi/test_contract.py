@@ -28,6 +28,7 @@ CASE_3D = {"scene": "rayleigh_plateau", "dim": 3,
 def _advance(raw, comm, steps):
     case = build_case(raw)
     sim = Simulation(case, Slabs(comm, case))
+    assert sim.pipeline.transport     # the shipped transport velocity is part of the contract
     sim.forces()
     for _ in range(steps):
         dt, _ = sim.global_dt()

@@ -269,7 +269,7 @@ def test_tensile_floor_keeps_the_pressure_non_negative_within_the_target():
     assert build_case({**RP, "flow": {"background_pressure": 2.5}}).derived.background_pressure == 2.5
     assert build_case({"scene": "taylor_green", "flow": MOM}).derived.background_pressure == 0.0
     from parsph.case import CaseError
-    with pytest.raises(CaseError, match="flow.background_pressure.*-1.*null: rho_l s_max.*tensile floor"):
+    with pytest.raises(CaseError, match="flow.background_pressure.*-1.*null: 4 rho_l U s_max.*tensile floor"):
         build_case({**RP, "flow": {"background_pressure": -1}})
     # a run directory written before p_b was derived ran with flow.background_pressure
     import yaml

@@ -24,12 +24,16 @@ def test_dispersion_limits():
     assert dispersion_rate(0.6, 0.0, 10.0) < dispersion_rate(0.6, 0.0)
 
 
-def test_fit_recovers_a_known_growth():
+def test_fit_recovers_a_known_growth_and_flags_a_linear_one():
+    from parsph.post.linear_growth import fit_misfit
     t = np.linspace(0.6, 3.0, 13)
-    a = 0.01 * np.exp(0.3 * t) - 0.008 * np.exp(-0.3 * t)
-    w, c1, c2 = fit_growth(t, a)
-    assert w == pytest.approx(0.3, rel=1e-4)
-    assert c1 == pytest.approx(0.01, rel=1e-3) and c2 == pytest.approx(-0.008, rel=1e-3)
+    w, c = fit_growth(t, 0.12 * np.sinh(0.3 * t))
+    assert w == pytest.approx(0.3, rel=1e-4) and c == pytest.approx(0.12, rel=1e-4)
+    assert fit_misfit(t, 0.12 * np.sinh(0.3 * t), w, c) < 1e-6
+    # growth slower and slower (the suppressed column): no sinh fits it
+    a = 0.02 + 0.04 * np.sqrt(t - 0.5)
+    w, c = fit_growth(t, a)
+    assert fit_misfit(t, a, w, c) > 0.01
 
 
 def test_mode_amplitude_and_slice_radii():

@@ -5,8 +5,9 @@ oscillates at omega_n^2 = n (n^2 - 1) sigma / ((rho_l + rho_g) R^3) (Lamb 1932,
 Hydrodynamics, art. 275, in 2D); viscosity damps it at about 2 n (n - 1) nu / R^2
 and lowers the frequency to sqrt(omega_n^2 - damping^2). The half-periods are read
 from the zero crossings of <x^2> - <y^2> of the liquid. This is the check that
-the tensile floor (physics/eos.py) adds no stiffness of its own to a capillary
-flow: a background pressure that did would raise the frequency.
+the background pressure (the transport velocity's, physics/transport.py, its
+U the mode's surface speed) adds no stiffness of its own to a capillary flow:
+one that did would raise the frequency.
 """
 import math
 import os

@@ -10,6 +10,7 @@ def test_momentum_conserved_over_100_steps():
                           "flow": {"epsilon": 0.5}})
     p = sim.pipeline
     assert p.surface_tension and p.interface and p.viscous and p.zero_net_force
+    assert p.transport               # the transport velocity moves particles, not momentum
     sim.forces()
 
     def momentum():
