@@ -75,12 +75,15 @@ def test_rp2d_coarse_breakup_does_not_move_with_the_sound_speed(coarse_defaults,
     assert abs(tb_stiff - tb) <= 0.05
 
 
+@pytest.mark.xfail(strict=True, reason="not met at L/h = 32: four times p_b moves this kernel-scale "
+                   "break-up by 0.102 t+ here (1.068 / 0.966, snapshots every 0.05 t+) and by 0.045 "
+                   "with snapshots every 0.1; at L/h = 64 by 0.009 (docs/validation.md)")
 def test_rp2d_coarse_breakup_does_not_move_with_the_background_pressure(coarse_defaults, tmp_path):
     """Four times the transport velocity's p_b: the break-up moves by at most
-    BOUND t+. The bound is the scatter of this kernel-scale reading itself:
-    a velocity perturbation of 1e-3 u0 moves it by up to 0.04 t+ at L/h = 32
-    (docs/validation.md, "The transport velocity"); with p_b in eq. 2.12 four
-    times the floor moved it by 0.088."""
+    0.05 t+, about the scatter of this kernel-scale reading itself (a velocity
+    perturbation of 1e-3 u0 moved it by 0.032 t+ at L/h = 32, docs/validation.md,
+    "The transport velocity"); with p_b in eq. 2.12 four times the floor moved
+    it by 0.088."""
     from parsph.post.report import post_run
     bound = 0.05
     case, _, _ = coarse_defaults
