@@ -4,7 +4,7 @@
     mpirun -n 2 python benchmarks/io_bandwidth.py
 
 Builds this rank's particles of the case's initial state (1e6 for the 3D
-L/h = 64 box) and writes the DESIGN.md snapshot fields (rho, p, colour set to
+L/h = 64 box) and writes the snapshot fields of docs/method.md's output contract (rho, p, colour set to
 their initial values, no force evaluation) three times to a temporary
 directory; prints the median MB/s.
 """

@@ -4,7 +4,7 @@ A case is validated completely before any computation. Every problem raises
 :class:`CaseError` with one message naming the key, the value and what is
 allowed; the CLI prints it and exits with status 2.
 
-Units (DESIGN.md): L = 1, rho_l = 1, and the scene's velocity scale 1, so
+Units (docs/method.md): L = 1, rho_l = 1, and the scene's velocity scale 1, so
 for ``rayleigh_plateau`` r0 = 0.1, sigma = rho_l r0 u0^2 / We (eq. 3.3) and
 mu_l = rho_l u0 r0 / Re (eq. 3.4). Times in the case file are in units of
 the scene's t_c: eq. 3.5, t_c = sqrt(rho_l r0^D / sigma), for

@@ -1,4 +1,4 @@
-"""Particles as a struct of arrays (DESIGN.md).
+"""Particles as a struct of arrays (docs/method.md, data flow).
 
 Owned particles come first, ghosts after: kernels loop over ``[0:n_owned]``
 and read neighbours from the whole array. Stage fields are allocated once

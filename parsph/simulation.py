@@ -1,6 +1,6 @@
 """One run: case -> scene -> decomposition -> {step loop} -> run directory.
 
-Data flow of DESIGN.md. The loop per step: kick, drift, then either a
+Data flow of docs/method.md. The loop per step: kick, drift, then either a
 neighbour-list rebuild (wrap, migrate, new ghosts, new list) or a refresh of
 the ghosts' x and v, stages 1-5 (ghost fields refreshed between them), kick,
 global dt; stats, snapshots and checkpoints at their times.
@@ -334,7 +334,7 @@ class Simulation:
 
     # -- diagnostics ---------------------------------------------------------------------
     def stats(self):
-        """Global stats of the owned particles (DESIGN.md stats.csv columns)."""
+        """Global stats of the owned particles (the stats.csv columns of docs/method.md)."""
         c, d, p, s = self.case, self.case.derived, self.parts, self.slabs
         n = p.n_owned
         ph = p.phase[:n]

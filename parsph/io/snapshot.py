@@ -1,4 +1,4 @@
-"""HDF5 snapshots in the DESIGN.md layout.
+"""HDF5 snapshots in the layout of docs/method.md's output contract.
 
 One file per output time, ``snapshots/snap_NNNNNN.h5``. Datasets under
 ``/particles/``: x (N, D), v (N, D), rho, p, phase, id, color (where

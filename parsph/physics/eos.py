@@ -5,7 +5,7 @@
 gamma = 7 for the liquid and 1.4 for the gas (paper section 2.2). ``p_b`` is
 a background pressure (0 in the paper; see :func:`tensile_floor`).
 
-Both phases share the same B (DESIGN.md): s_g = s_l sqrt(gamma_g rho_l /
+Both phases share the same B (docs/method.md): s_g = s_l sqrt(gamma_g rho_l /
 (gamma_l rho_g)). A pressure perturbation dp then changes the density of phase
 k by dp / (gamma_k B) = dp / (rho_k s_k^2): the gas, with gamma_g < gamma_l,
 by gamma_l / gamma_g = 5 times the liquid's relative amount.

@@ -1,4 +1,4 @@
-"""Published values the reports overlay (also in ../shared/reference.json).
+"""Published values the reports overlay.
 
 Olejnik & Szewc, SPH modelling of the Rayleigh-Plateau instability (the
 paper); DS2005 = Dai & Schmidt 2005, J. Comput. Phys. 208:228-252.

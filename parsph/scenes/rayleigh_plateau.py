@@ -99,7 +99,7 @@ def lattice_offset(dim, n_side, dr, r0, L=1.0):
 
 
 def scales(dim, h, dr, n_side, flow, params, L=1.0, rho_l=1.0):
-    """The scene's dimensional scales in the units of DESIGN.md (L = rho_l = u0 = 1).
+    """The scene's dimensional scales in the units of docs/method.md (L = rho_l = u0 = 1).
 
     sigma from eq. 3.3, mu_l from eq. 3.4, t_c from eq. 3.5. The capillary
     pressure for the sound-speed rule is that of the thinnest thread the

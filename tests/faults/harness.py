@@ -3,7 +3,7 @@ the output line by line (timestamped), kill the whole job or one rank, and
 read the state a run ended at.
 
 Processes are only ever signalled by their own ids: the job's mpirun runs in
-a session of its own, and a rank is one of that mpirun's children.
+a POSIX process group of its own (setsid), and a rank is one of that mpirun's children.
 """
 import json
 import os
@@ -31,7 +31,7 @@ SHORT = ("resolution.L_over_h=32", "time.end=0.1", "checkpoint.every_steps=100",
 
 
 class Job:
-    """One ``mpirun -n ranks python -m parsph CASE`` in a session of its own.
+    """One ``mpirun -n ranks python -m parsph CASE`` in a setsid group of its own.
 
     ``lines``: (seconds since launch, text) of its merged stdout and stderr,
     read as they come; ``wait()`` returns the exit status and sets ``ended``
@@ -105,10 +105,10 @@ class Job:
         return out
 
     def kill(self):
-        """SIGKILL to every process of the job's session (mpirun and its ranks); the
+        """SIGKILL to every process of the job's setsid group (mpirun and its ranks); the
         seconds since launch at which it was sent."""
         t = time.monotonic() - self.t0
-        # the ranks have process groups of their own, but share mpirun's session:
+        # the ranks have process groups of their own, but share mpirun's setsid id:
         # every member, at once, as a node failure or a scheduler's kill would
         for pid in [self.proc.pid] + [p for p in self.survivors() if p != self.proc.pid]:
             try:
@@ -120,15 +120,15 @@ class Job:
         return t
 
     def survivors(self):
-        """Processes still in the job's session (none once it has ended)."""
-        return [pid for pid in _all_pids() if _session(pid) == self.proc.pid]
+        """Processes still in the job's setsid group (none once it has ended)."""
+        return [pid for pid in _all_pids() if _sid_of(pid) == self.proc.pid]
 
 
 def _all_pids():
     return [int(p) for p in os.listdir("/proc") if p.isdigit()]
 
 
-def _session(pid):
+def _sid_of(pid):
     try:
         return int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[4])
     except (OSError, IndexError, ValueError):

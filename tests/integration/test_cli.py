@@ -1,4 +1,4 @@
-"""The command line: exit codes, messages, and a run directory per DESIGN.md."""
+"""The command line: exit codes, messages, and a run directory per docs/method.md."""
 import json
 import os
 import subprocess

@@ -52,7 +52,7 @@ def test_derived_values_follow_the_paper():
     assert d.mu_l == pytest.approx(0.1 / 18)                 # eq. 3.4
     assert d.mu_g == pytest.approx(d.mu_l / 100) and d.rho_g == pytest.approx(1e-3)
     assert d.t_c == pytest.approx(math.sqrt(0.1 ** 2 / d.sigma))   # eq. 3.5, D = 2
-    # the same B in both phases (DESIGN.md)
+    # the same B in both phases (docs/method.md)
     assert d.sound_speed_l ** 2 * d.rho_l / 7 == pytest.approx(d.sound_speed_g ** 2 * d.rho_g / 1.4)
     assert d.n_particles == 128 ** 2
 
