@@ -24,7 +24,7 @@ import logging
 
 import numpy as np
 
-from .kernels import pairloops
+from .kernels import multires, pairloops
 from .kernels.reductions import csf_force_rows, subtract_uniform
 from .kernels.wendland import normalisation, w_of_r2
 from .physics.surface_tension import normal_threshold
@@ -107,7 +107,6 @@ class Pipeline:
         the density is the one the pair forces are the gradient of. The
         density-weighted CSF with sizes is not built (case.derive refuses such
         a case)."""
-        from .kernels import multires
         from .kernels.wendland import unit_kernel
 
         d = case.derived
@@ -127,6 +126,7 @@ class Pipeline:
         self._accel_mr = multires.make_accelerations_multires(case.dim, self.viscous, self.interface,
                                                               self.transport, tv_at_boundary=True)
         self._h = self._m = None
+        self._state = self._state_list = None    # multires.ListState of the current list
 
     def sizes(self, parts):
         """(h, mass) of every particle (owned and ghosts) of a two-size run, from
@@ -151,25 +151,31 @@ class Pipeline:
             self._list = idx
             self._stale = True
         h, m = self.sizes(parts)
-        self._density_mr(parts.x, h, m, parts.phase, n, off, idx, length, periodic, self.rho0,
-                         self.b_coeff, self.gamma, self.p_back, parts.theta, parts.volume, parts.rho,
-                         parts.p, parts.inv_theta2, parts.p_over_theta2)
+        if self._state is None or self._state_list is not idx:     # once per build
+            self._state = multires.ListState(h, parts.phase, n, off, idx)
+            self._state_list = idx
+        ls = self._state
+        self._density_mr(parts.x, h, m, parts.phase, ls.mixed, n, off, idx, ls.longest, length,
+                         periodic, self.rho0, self.b_coeff, self.gamma, self.p_back, parts.theta,
+                         parts.volume, parts.rho, parts.p, parts.inv_theta2, parts.p_over_theta2,
+                         ls.support_nbr, ls.n_support_nbr)
+        sup = (off, ls.support_nbr, ls.n_support_nbr)
         if self.surface_tension:
             refresh(["volume", "inv_theta2", "p_over_theta2"])
-            self._colour_mr(parts.x, h, parts.phase, parts.volume, n, off, idx, length, periodic,
-                            parts.color)
+            self._colour_mr(parts.x, h, parts.phase, parts.volume, ls.n_liquid, n, *sup, length,
+                            periodic, parts.color, ls.band)
             refresh(["color"])
-            self._normals_mr(parts.x, h, parts.color, parts.volume, n, off, idx, length, periodic,
-                             NORMAL_THRESHOLD, parts.normal, parts.nhat, parts.mask)
+            self._normals_mr(parts.x, h, parts.color, parts.volume, ls.band, ls.ghost_nb, n, *sup,
+                             length, periodic, NORMAL_THRESHOLD, parts.normal, parts.nhat, parts.mask)
             refresh(["nhat", "mask"])
         else:
             refresh(["inv_theta2", "p_over_theta2"])
-        self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase, n,
-                       off, idx, length, periodic, 0.01, self.mu_ab, self.epsilon, self.tv_coef,
-                       self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
+        self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
+                       ls.n_liquid, ls.mixed, n, *sup, ls.longest, length, periodic, 0.01, self.mu_ab,
+                       self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
         if self.surface_tension:
             self._csf_mr(parts.x, h, parts.rho, parts.volume, parts.normal, parts.nhat, parts.mask, n,
-                         off, idx, length, periodic, self.sigma, parts.kappa, parts.acc_st, parts.acc)
+                         *sup, length, periodic, self.sigma, parts.kappa, parts.acc_st, parts.acc)
             self._remove_net_csf_force(parts, reduce_sum)
 
     def describe(self):
@@ -258,10 +264,14 @@ class Pipeline:
 
     def list_bytes(self):
         """Bytes of the support list (sized like the Verlet list it is drawn from)."""
+        if self.multires:
+            return 0 if self._state is None else self._state.nbytes()
         return sum(a.nbytes for a in (self._support_nbr, self._n_support_nbr) if a is not None)
 
     def support_pairs(self):
         """Number of pairs within 2h at the last ``compute`` (0 before the first)."""
+        if self.multires:
+            return 0 if self._state is None else int(self._state.n_support_nbr.sum())
         return 0 if self._n_support_nbr is None else int(self._n_support_nbr.sum())
 
     def _remove_net_csf_force(self, parts, reduce_sum):

@@ -9,6 +9,7 @@ import pytest
 from parsph.kernels import pairloops
 from parsph.kernels.cells import build_neighbour_list, build_neighbour_list_multires
 from parsph.kernels.multires import (
+    ListState,
     make_colour_multires,
     make_csf_multires,
     make_density_multires,
@@ -62,8 +63,9 @@ def _rest_masses(dim, h, phase):
 
 # ---------------------------------------------------------------- the two paths
 
-def _multires(dim, x, h, phase, pair_kernel=False):
-    """Stages 1-3 and the CSF terms with sizes. Returns a dict of the fields."""
+def _multires(dim, x, h, phase, pair_kernel=False, general=False):
+    """Stages 1-3 and the CSF terms with sizes (``general``: every particle on the
+    general path of kernels/multires.py). Returns a dict of the fields."""
     n = len(x)
     length, periodic = np.ones(dim), np.ones(dim, np.bool_)
     off, nbr = build_neighbour_list_multires(x, h, n, np.zeros(dim), length, periodic)
@@ -72,15 +74,18 @@ def _multires(dim, x, h, phase, pair_kernel=False):
                                   "color", "kappa")}
     f.update({k: np.zeros((n, dim)) for k in ("normal", "nhat", "acc_st", "acc")})
     f["mask"] = np.zeros(n, np.bool_)
-    make_density_multires(dim)(x, h, mass, phase, n, off, nbr, length, periodic, RHO, B, GAMMA, 0.0,
-                               f["theta"], f["volume"], f["rho"], f["p"], f["inv_theta2"],
-                               f["p_over_theta2"])
-    make_colour_multires(dim)(x, h, phase, f["volume"], n, off, nbr, length, periodic, f["color"])
-    make_normals_multires(dim, pair_kernel)(x, h, f["color"], f["volume"], n, off, nbr, length,
-                                            periodic, THRESHOLD_COEF, f["normal"], f["nhat"],
-                                            f["mask"])
+    ls = f["state"] = ListState(h, phase, n, off, nbr, general=general)
+    sup = (off, ls.support_nbr, ls.n_support_nbr)
+    make_density_multires(dim)(x, h, mass, phase, ls.mixed, n, off, nbr, ls.longest, length, periodic,
+                               RHO, B, GAMMA, 0.0, f["theta"], f["volume"], f["rho"], f["p"],
+                               f["inv_theta2"], f["p_over_theta2"], ls.support_nbr, ls.n_support_nbr)
+    make_colour_multires(dim)(x, h, phase, f["volume"], ls.n_liquid, n, *sup, length, periodic,
+                              f["color"], ls.band)
+    make_normals_multires(dim, pair_kernel)(x, h, f["color"], f["volume"], ls.band, ls.ghost_nb, n,
+                                            *sup, length, periodic, THRESHOLD_COEF, f["normal"],
+                                            f["nhat"], f["mask"])
     make_csf_multires(dim, pair_kernel)(x, h, f["rho"], f["volume"], f["normal"], f["nhat"],
-                                        f["mask"], n, off, nbr, length, periodic, SIGMA, f["kappa"],
+                                        f["mask"], n, *sup, length, periodic, SIGMA, f["kappa"],
                                         f["acc_st"], f["acc"])
     f["mass"] = mass
     return f

@@ -12,9 +12,12 @@ from parsph.case import build_case
 from parsph.kernels import pairloops
 from parsph.kernels.cells import build_neighbour_list, build_neighbour_list_multires
 from parsph.kernels.multires import (
+    ListState,
     make_accelerations_multires,
     make_colour_multires,
+    make_csf_multires,
     make_density_multires,
+    make_normals_multires,
     pair_kernel_values,
 )
 from parsph.kernels.wendland import f_of_r2, lattice_number_density, normalisation, unit_kernel, w_of_r2
@@ -66,13 +69,16 @@ def _fields(n, dim):
 
 
 def _density(dim, x, h, mass, phase, nbr, length, periodic, rho0=(1.0, 1.0), b=(1.0, 1.0),
-             gamma=(7.0, 7.0), pair_density=False):
+             gamma=(7.0, 7.0), pair_density=False, general=False):
+    """Stage 1; the list's ListState (``general``: every particle on the general
+    path) rides along in f["state"] for the later stages."""
     n = len(x)
     f = _fields(n, dim)
+    ls = f["state"] = ListState(h, phase, n, nbr[0], nbr[1], general=general)
     make_density_multires(dim, pair_density)(
-        x, h, mass, phase, n, nbr[0], nbr[1], length, periodic, np.array(rho0), np.array(b),
-        np.array(gamma), 0.0, f["theta"], f["volume"], f["rho"], f["p"], f["inv_theta2"],
-        f["p_over_theta2"])
+        x, h, mass, phase, ls.mixed, n, nbr[0], nbr[1], ls.longest, length, periodic,
+        np.array(rho0), np.array(b), np.array(gamma), 0.0, f["theta"], f["volume"], f["rho"], f["p"],
+        f["inv_theta2"], f["p_over_theta2"], ls.support_nbr, ls.n_support_nbr)
     return f
 
 
@@ -84,9 +90,11 @@ def _accelerations(dim, x, v, h, mass, f, phase, nbr, length, periodic, viscous=
     mu_ab = harmonic_viscosity([0.01, 0.5]) if mu_ab is None else mu_ab
     h_ref = float(h.min()) if h_ref is None else h_ref
     w_dr_unit = unit_kernel(1.0 / H_OVER_DR) if w_dr_unit is None else w_dr_unit
+    ls = f["state"]
     make_accelerations_multires(dim, viscous, interface, transport)(
-        x, v, h, mass, f["inv_theta2"], f["p_over_theta2"], phase, n, nbr[0], nbr[1], length,
-        periodic, 0.01, mu_ab, epsilon, tv_coef, h_ref, w_dr_unit, acc, acc_tv)
+        x, v, h, mass, f["inv_theta2"], f["p_over_theta2"], phase, ls.n_liquid, ls.mixed, n, nbr[0],
+        ls.support_nbr, ls.n_support_nbr, ls.longest, length, periodic, 0.01, mu_ab, epsilon, tv_coef,
+        h_ref, w_dr_unit, acc, acc_tv)
     return acc, acc_tv
 
 
@@ -251,8 +259,10 @@ def _rest_density(dim, pair_density, patch=False):
     mass = _rest_masses(dim, h, 1.0)
     f = _density(dim, x, h, mass, phase, nbr, length, periodic, pair_density=pair_density)
     color = np.zeros(n)
-    make_colour_multires(dim, pair_density)(x, h, phase, f["volume"], n, nbr[0], nbr[1], length,
-                                            periodic, color)
+    ls = f["state"]
+    make_colour_multires(dim, pair_density)(x, h, phase, f["volume"], ls.n_liquid, n, nbr[0],
+                                            ls.support_nbr, ls.n_support_nbr, length, periodic, color,
+                                            ls.band)
     # the particles more than one largest support from either size boundary
     dist = np.minimum(np.abs(x[:, 0] - 0.5 * length[0]), np.minimum(x[:, 0], length[0] - x[:, 0]))
     return np.abs(f["rho"] - 1.0), dist > 2 * h.max(), np.abs(color - 1.0)
@@ -373,3 +383,63 @@ def test_constant_pressure_across_a_size_boundary(dim):
     bound = {2: 0.45, 3: 0.45}[dim]
     assert mine.max() < bound, mine.max()
     assert literal.max() > 4 * mine.max(), (literal.max(), mine.max())
+
+
+# ---------------------------------------------------------------- (d) the fast paths keep the bits
+
+def _stage_chain(dim, x, v, h, mass, phase, off, idx, length, periodic, general):
+    """Stages 1-5 as stages.Pipeline runs them with two sizes (the pair kernel in
+    every sum). ``general``: every particle on the general path and every sum over
+    the whole candidate list, the support list and the per-list flags unused."""
+    n = len(x)
+    f = _density(dim, x, h, mass, phase, (off, idx), length, periodic, rho0=(0.001, 1.0),
+                 b=(10.0, 10.0), gamma=(1.4, 7.0), pair_density=True, general=general)
+    ls = f["state"]
+    if general:
+        ls.support_nbr, ls.n_support_nbr = idx, np.diff(off).astype(np.int32)
+    sup = (off, ls.support_nbr, ls.n_support_nbr)
+    f.update({k: np.zeros(n) for k in ("color", "kappa")})
+    f.update({k: np.zeros((n, dim)) for k in ("normal", "nhat", "acc_st")})
+    f["mask"] = np.zeros(n, np.bool_)
+    make_colour_multires(dim, True)(x, h, phase, f["volume"], ls.n_liquid, n, *sup, length, periodic,
+                                    f["color"], ls.band)
+    if general:
+        ls.band[:] = True
+    make_normals_multires(dim, True)(x, h, f["color"], f["volume"], ls.band, ls.ghost_nb, n, *sup,
+                                     length, periodic, 0.01, f["normal"], f["nhat"], f["mask"])
+    f["acc"], f["acc_tv"] = _accelerations(dim, x, v, h, mass, f, phase, (off, idx), length, periodic)
+    make_csf_multires(dim, True)(x, h, f["rho"], f["volume"], f["normal"], f["nhat"], f["mask"], n,
+                                 *sup, length, periodic, 1.0, f["kappa"], f["acc_st"], f["acc"])
+    return f
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_fast_paths_are_the_general_loop_to_the_bit(dim):
+    """A coarse lattice with a fine patch, perturbed, a liquid disc or ball across the
+    size boundary, eqs. 2.9, 2.10, 2.16-2.20 and a~: the loops with the support list
+    and the per-list paths (one size, one phase, bands; kernels/multires.py's module
+    doc) give every field bit for bit as every particle on the general path summing
+    over its whole candidate list (candidates to h_a + h_b + a skin of 0.3 fine h)."""
+    n_side = 24 if dim == 2 else 12
+    x, h, length = _two_level(dim, 1.0 / n_side, n_side // 2, n_side // 2, n_side, patch=True)
+    rng = np.random.default_rng(7)
+    x = (x + rng.uniform(-0.1, 0.1, x.shape) * (h / H_OVER_DR)[:, None]) % length
+    n = len(x)
+    centre = np.array([0.55 * length[0]] + [0.5 * length[1]] * (dim - 1))
+    phase = (np.linalg.norm(x - centre, axis=1) < 0.2 * length[1]).astype(np.int8)
+    periodic = np.ones(dim, np.bool_)
+    off, idx = build_neighbour_list_multires(x, h, n, np.zeros(dim), length, periodic,
+                                             skin=0.3 * h.min(), reach="pair")
+    mass = _rest_masses(dim, h, np.array([0.001, 1.0])[phase])
+    v = rng.normal(0.0, 1.0, x.shape)
+    fast = _stage_chain(dim, x, v, h, mass, phase, off, idx, length, periodic, general=False)
+    ref = _stage_chain(dim, x, v, h, mass, phase, off, idx, length, periodic, general=True)
+    ls = fast["state"]
+    # the case exercises every path: equal-size and mixed lists, one-phase and
+    # two-phase lists, particles outside the band, candidates beyond the support
+    assert 0 < ls.mixed.sum() < n and (ls.n_liquid == 0).any() and (~ls.band).any()
+    assert ls.n_support_nbr.sum() < len(idx)
+    assert fast["mask"].any() and np.abs(fast["acc_st"]).max() > 0
+    for name in ("theta", "rho", "p", "color", "normal", "nhat", "mask", "kappa", "acc", "acc_tv",
+                 "acc_st"):
+        assert np.array_equal(fast[name], ref[name]), name
