@@ -21,6 +21,9 @@ from .scenes import build_particles, scene_module
 from .stages import Pipeline
 
 
+# the most force evaluations a two-size start settles for (plan reports it)
+SETTLE_MAX_ITERATIONS = 1000
+
 class Simulation:
     """State and loop of one run on one communicator (through ``slabs``)."""
 
@@ -62,7 +65,7 @@ class Simulation:
         self.settle = self.settle_size_boundaries() if fresh and self.pipeline.multires else None
 
     # -- the two-size start ----------------------------------------------------------------
-    def settle_size_boundaries(self, max_iterations=1000, tol=None, damping=0.9):
+    def settle_size_boundaries(self, max_iterations=SETTLE_MAX_ITERATIONS, tol=None, damping=0.9):
         """Relax the start lattice beside a size boundary (two sizes only).
 
         The two tiled lattices are not at rest where they meet: the pair-kernel

@@ -21,6 +21,9 @@ JOBS = [  # case, ranks, threads, nodes
     ("rp2d_L256", 32, 2, 1), ("rp2d_L512", 64, 2, 2),
     ("rp3d_L32", 2, 1, 1), ("rp3d_L64", 16, 2, 1), ("rp3d_L64", 24, 4, 2),
     ("rp3d_L128", 48, 4, 4),
+    # two sizes against one on the workstation and a cluster job (docs/performance.md)
+    ("rp2d_L64_multires", 2, 1, 1), ("rp2d_L256", 2, 1, 1), ("rp2d_L256_multires", 2, 1, 1),
+    ("rp3d_L64", 2, 1, 1), ("rp3d_L64_multires", 2, 1, 1), ("rp3d_L64_multires", 12, 4, 1),
 ]
 
 

@@ -13,6 +13,7 @@ A model of one run on N slabs, from the case alone (no MPI, nothing runs):
   carries and its neighbour lists;
 * the number of steps from the time-step limits at the start (the flow's
   speed adds to the acoustic limit as it develops, so it is a lower bound);
+* with two sizes, the particle-step at :data:`MULTIRES` times the one-size cost;
 * wall time and node-hours from per-particle-step costs measured by
   ``make bench`` on a 2-core workstation (:data:`COST`; ``plan --measure``
   times them on the machine it runs on, :mod:`parsph.tools.calibrate`) and network latency
@@ -28,6 +29,7 @@ import numpy as np
 
 from ..integrator import TimeStep
 from ..particles import DTYPES, width
+from ..simulation import SETTLE_MAX_ITERATIONS
 from ..stages import csf_terms
 
 # seconds per owned-or-ghost particle-step on one core, full two-phase physics,
@@ -42,6 +44,12 @@ COST = {2: 2 / 2.03e6, 3: 2 / 8.1e5}
 # to t+ 2 and 0.80 for 3D L/h = 32 to t+ 5.6 (the 0.43 measured in 3D before
 # the tensile floor calmed the gas no longer holds)
 DEVELOPED = {2: 0.87, 3: 0.80}
+# a two-size particle-step over a one-size one (resolution.coarse_factor > 1): the
+# interface band's stages run on as many particles as with one size, a larger share
+# of fewer, and the pairs beside a size boundary take per-pair scales;
+# benchmarks/two_sizes.py, one process, alternating (2D: finest L/h 64, band 0.25;
+# 3D: finest L/h 32, cylinder 0.25), docs/performance.md
+MULTIRES = {2: 1.72, 3: 2.1}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # a step on T threads takes t1 ((1 - serial) / (T efficiency) + serial): serial is the
 # share of a one-thread step outside the Numba-threaded loops (ghost path, net CSF
@@ -116,9 +124,8 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
     n_side, dim = d.n_side, case.dim
     n_total = d.n_particles
     n_liquid = int(round(d.liquid_volume / d.dr ** dim))
-    # two sizes: the particles of a lattice plane, on average (the per-particle
-    # cost is the one-size lattice's, which the plain loops of kernels/multires.py
-    # do not reach: a lower bound on their wall time)
+    # two sizes: the particles of a lattice plane, on average, each at MULTIRES
+    # times the one-size cost
     plane = n_total / n_side
     owned = n_total / ranks
     ghosts = int(round(2 * halo / d.dr * plane))       # two halos, on average
@@ -132,7 +139,7 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
     dt = float(min(limits))
     t_end = case.time.end * d.t_c
     steps = t_end / dt
-    per_core = COST[dim] if cost is None else cost
+    per_core = (COST[dim] if cost is None else cost) * (MULTIRES[dim] if d.coarse_factor > 1 else 1.0)
     per_step_lattice = (planes_max * plane + ghosts) * per_core * thread_factor(dim, threads)
     per_step_compute = per_step_lattice / DEVELOPED[dim]
     weighted = csf_terms(case)[1]
@@ -162,6 +169,10 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
         "seconds_per_step_lattice": per_step_lattice + per_step_comm,
         "node_hours": wall / 3600 * nodes, "warnings": warnings,
         "cost_per_particle_step": per_core, "cost_measured": cost is not None,
+        # two sizes: the start settles first (Simulation.settle_size_boundaries),
+        # at most this many force evaluations of the whole box, not in the wall time
+        "settle_evaluations_max": SETTLE_MAX_ITERATIONS if d.coarse_factor > 1 else 0,
+        "seconds_per_evaluation": per_step_compute,
     }
 
 
@@ -188,4 +199,8 @@ def report(p):
         f"{p['node_hours']:.3g} node-hours (model: parsph/tools/plan.py "
         f"{'the measured cost' if p['cost_measured'] else 'COST'}, DEVELOPED, NETWORK, THREADS)",
     ]
+    if p["settle_evaluations_max"]:
+        lines.append(f"two sizes: the start settles first, up to {p['settle_evaluations_max']} force "
+                     f"evaluations (at most {p['settle_evaluations_max'] * p['seconds_per_evaluation'] / 3600:.2g} h, "
+                     "not in the estimate)")
     return lines + [f"WARNING: {w}" for w in p["warnings"]]

@@ -121,3 +121,15 @@ def test_plan_measure_times_the_case_here_and_plans_with_that_cost():
     r = subprocess.run([sys.executable, "-m", "parsph", "plan", os.path.join(ROOT, "cases", "rp2d_L64.yaml"),
                         "--ranks", "2", "--measure", "0"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and "--measure 0" in r.stderr
+
+
+def test_plan_prices_a_two_size_particle_step_at_the_measured_ratio():
+    """A two-size case: its own particle count and the finest h's steps, each
+    particle-step at plan.MULTIRES times the one-size cost (benchmarks/two_sizes.py)."""
+    from parsph.tools.plan import MULTIRES
+    one = plan(load_case(os.path.join(ROOT, "cases/rp2d_L64.yaml")), 2)
+    two = plan(load_case(os.path.join(ROOT, "cases/rp2d_L64_multires.yaml")), 2)
+    assert two["particles"] == 10240 and one["particles"] == 16384
+    assert two["steps"] == one["steps"]
+    assert two["cost_per_particle_step"] == pytest.approx(MULTIRES[2] * one["cost_per_particle_step"],
+                                                          rel=1e-12)
