@@ -38,9 +38,14 @@ def _shared_dir(comm):
     return comm.bcast(d, root=0)
 
 
-def _run(comm, run_dir, max_steps, restart=None, compression=None, end=None):
+# particles of two sizes: twice the spacing and h beyond 0.3 of the column's axis
+TWO_SIZES = {**RAW["resolution"], "coarse_factor": 2, "fine_zone": "cylinder", "fine_radius": 0.3}
+
+
+def _run(comm, run_dir, max_steps, restart=None, compression=None, end=None, resolution=None):
     raw = {**RAW, "time": {**RAW["time"], "max_steps": max_steps, **({"end": end} if end else {})},
-           "output": {"dir": run_dir, "compression": compression}}
+           "output": {"dir": run_dir, "compression": compression},
+           **({"resolution": resolution} if resolution else {})}
     case = build_case(raw)
     return run(case, Slabs(comm, case), run_dir, overwrite=restart is None, restart=restart)
 
@@ -85,17 +90,20 @@ def test_collective_snapshot_equals_serial_and_xdmf_names_existing_datasets():
 
 
 @pytest.mark.mpi(min_size=2)
-def test_restart_on_another_rank_count_matches_uninterrupted():
-    """2N steps == N steps on 1 rank + restart on this job's ranks + N steps."""
+@pytest.mark.parametrize("resolution", [None, TWO_SIZES], ids=["one_size", "two_sizes"])
+def test_restart_on_another_rank_count_matches_uninterrupted(resolution):
+    """2N steps == N steps on 1 rank + restart on this job's ranks + N steps, with
+    one size and with two (the settled start, levels and per-particle sizes in
+    the checkpoint, the balancer by pair work)."""
     comm = MPI.COMM_WORLD
     base = _shared_dir(comm)
     n = 30
-    _run(comm, os.path.join(base, "straight"), 2 * n)
+    _run(comm, os.path.join(base, "straight"), 2 * n, resolution=resolution)
     split = os.path.join(base, "split")
     if comm.Get_rank() == 0:
-        _run(MPI.COMM_SELF, split, n)
+        _run(MPI.COMM_SELF, split, n, resolution=resolution)
     comm.Barrier()
-    _run(comm, split, 2 * n, restart="latest")
+    _run(comm, split, 2 * n, restart="latest", resolution=resolution)
 
     def check():
         a, sa = _final(os.path.join(base, "straight"))
