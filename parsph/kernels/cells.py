@@ -553,15 +553,99 @@ def _reach_filter(x, h, n_owned, offsets, nbr, length, periodic, skin, gather, c
             out_off[a + 1] = j
 
 
+@njit(inline="always", cache=True)
+def _within_pair_reach(x, a, b, ha, hb, length, periodic, skin, gather):
+    """|r_ab| < reach_ab + skin, the separation by :func:`min_image` (the test of
+    :func:`_reach_filter`)."""
+    r2 = 0.0
+    for d in range(x.shape[1]):
+        dd = min_image(x[a, d] - x[b, d], length[d], periodic[d])
+        r2 += dd * dd
+    reach = 2.0 * max(ha, hb) if gather else ha + hb
+    reach += skin
+    return r2 < reach * reach
+
+
+@njit(parallel=True, cache=True)
+def _reach_filter_split(x, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length,
+                        periodic, skin, count, out_off, out_nbr):
+    """:func:`_reach_filter` over two candidate lists: a particle of the smallest
+    size (``row_b`` -1) takes its candidates from list A, a larger one those of
+    A of the smallest size merged in key order with its row of list B (the
+    larger particles among themselves, ``nbr_b`` already local indices). The
+    kept candidates and their order are those of one list at the largest reach."""
+    for a in prange(n_owned):
+        ha = h[a]
+        j = 0 if count else out_off[a]
+        rb = row_b[a]
+        if rb < 0:
+            for k in range(off_a[a], off_a[a + 1]):
+                b = nbr_a[k]
+                if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, False):
+                    if not count:
+                        out_nbr[j] = b
+                    j += 1
+        else:
+            i, i1 = off_a[a], off_a[a + 1]
+            q, q1 = off_b[rb], off_b[rb + 1]
+            while i < i1 or q < q1:
+                # the next small candidate of A (the larger ones come from B)
+                while i < i1 and h[nbr_a[i]] != h_small:
+                    i += 1
+                if i >= i1 and q >= q1:
+                    break
+                if q >= q1 or (i < i1 and key[nbr_a[i]] < key[nbr_b[q]]):
+                    b = nbr_a[i]
+                    i += 1
+                else:
+                    b = nbr_b[q]
+                    q += 1
+                if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, False):
+                    if not count:
+                        out_nbr[j] = b
+                    j += 1
+        if count:
+            out_off[a + 1] = j
+
+
+def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
+    """Lists to h_a + h_b + skin from two builds (``reach="pair"``): every particle at
+    h_min + h_max + skin (each pair with a particle of the smallest size is inside),
+    and the larger particles among themselves at 2 h_max + skin. With most
+    particles of the smallest size this is a fraction of one build at 2 h_max + skin
+    for all ((3/4)^D of the candidates with two sizes a factor 2 apart)."""
+    h_small, h_max = float(h.min()), float(h.max())
+    margin = 1.0 + 1e-9        # the builds' separations round unlike the filter's
+    off_a, nbr_a = build_neighbour_list(xs, n_owned, lo, length, periodic,
+                                        (h_small + h_max + skin) * margin, ids=ids)
+    key = np.arange(len(xs), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
+    large = np.flatnonzero(h > h_small)          # owned first: indices below n_owned
+    n_own_b = int(np.searchsorted(large, n_owned))
+    off_b, nbr_b = build_neighbour_list(np.ascontiguousarray(xs[large]), n_own_b, lo, length, periodic,
+                                        (2.0 * h_max + skin) * margin, ids=key[large])
+    nbr_b = large[nbr_b].astype(np.int32)
+    row_b = np.full(n_owned, -1, np.int64)
+    row_b[large[:n_own_b]] = np.arange(n_own_b)
+    offsets = np.zeros(n_owned + 1, np.int64)
+    args = (xs, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length, periodic,
+            float(skin))
+    _reach_filter_split(*args, True, offsets, np.empty(0, np.int32))
+    np.cumsum(offsets[1:], out=offsets[1:])
+    nbr = np.empty(offsets[-1], np.int32)
+    _reach_filter_split(*args, False, offsets, nbr)
+    return offsets, nbr
+
+
 def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None, skin=0.0,
-                                  reach="gather"):
+                                  reach="gather", split=True):
     """Neighbour list (CSR) of owned particles with per-particle smoothing lengths ``h``
     (ghosts included): all b with |r_ab| < 2 max(h_a, h_b) + skin (``reach="gather"``,
     what :func:`parsph.kernels.multires.make_density_multires` with the particle's own
     h needs) or |r_ab| < h_a + h_b + skin (``reach="pair"``: the support 2 h_ab of
     the pair kernel). Self included; each list ordered by ``ids`` like
     :func:`build_neighbour_list`, whose cells, sized by the largest reach
-    2 max(h) + skin, give the candidates.
+    2 max(h) + skin, give the candidates (``reach="pair"`` with sizes and ``split``:
+    two builds, :func:`_split_pair_list`, the same lists).
     """
     if reach not in ("gather", "pair"):
         raise ValueError(f"reach must be 'gather' or 'pair', got {reach!r}")
@@ -570,6 +654,9 @@ def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None,
         raise ValueError(f"h has {h.shape[0]} entries for {len(x)} particles")
     length = np.asarray(length, float)
     periodic = np.asarray(periodic, np.bool_)
+    if split and reach == "pair" and len(h) and h.min() < h.max():
+        return _split_pair_list(np.ascontiguousarray(x, np.float64), h, n_owned, lo, length,
+                                periodic, ids, skin)
     # a hair above the largest reach: the candidates' test and the filter's
     # separation round differently, and the filter decides
     support = (2.0 * float(h.max()) + skin) * (1.0 + 1e-9)

@@ -324,6 +324,27 @@ def test_mixed_size_neighbours_match_brute_force(dim, periodic, reach):
     assert all((b, a) in pairs for a, b in pairs)
 
 
+@pytest.mark.parametrize("dim, periodic", [(2, (True, True)), (3, (True, True, True)),
+                                           (3, (False, True, True))])
+def test_the_split_pair_list_is_the_one_build_list(dim, periodic):
+    """Two sizes a factor 2 apart (the solver's), random positions, shuffled ids, a
+    skin and ghosts: the lists from two builds (every particle at h_min + h_max +
+    skin, the coarse among themselves at 2 h_max + skin) equal, entry for entry and
+    in id order, those of one build at 2 h_max + skin filtered to h_a + h_b + skin."""
+    rng = np.random.default_rng(29 + dim)
+    n = 3000 if dim == 2 else 4000
+    length = np.array([1.2] + [1.0] * (dim - 1))
+    x = rng.random((n, dim)) * length
+    h = np.where(rng.random(n) < 0.7, 0.02, 0.04) if dim == 2 else np.where(rng.random(n) < 0.7, 0.03, 0.06)
+    ids = rng.permutation(n) + 5
+    n_owned = n - 300
+    args = (x, h, n_owned, np.zeros(dim), length, np.array(periodic))
+    split = build_neighbour_list_multires(*args, ids=ids, skin=0.006, reach="pair")
+    one = build_neighbour_list_multires(*args, ids=ids, skin=0.006, reach="pair", split=False)
+    assert np.array_equal(split[0], one[0]) and np.array_equal(split[1], one[1])
+    assert one[0][-1] > 10 * n_owned
+
+
 # ---------------------------------------------------------------- (e) a constant pressure
 
 def _constant_pressure(dim, form):
