@@ -20,9 +20,9 @@ from .particles import Particles
 from .scenes import build_particles, scene_module
 from .stages import Pipeline
 
-
 # the most force evaluations a two-size start settles for (plan reports it)
 SETTLE_MAX_ITERATIONS = 1000
+
 
 class Simulation:
     """State and loop of one run on one communicator (through ``slabs``)."""

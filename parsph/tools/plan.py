@@ -200,7 +200,7 @@ def report(p):
         f"{'the measured cost' if p['cost_measured'] else 'COST'}, DEVELOPED, NETWORK, THREADS)",
     ]
     if p["settle_evaluations_max"]:
+        most = p["settle_evaluations_max"] * p["seconds_per_evaluation"] / 3600
         lines.append(f"two sizes: the start settles first, up to {p['settle_evaluations_max']} force "
-                     f"evaluations (at most {p['settle_evaluations_max'] * p['seconds_per_evaluation'] / 3600:.2g} h, "
-                     "not in the estimate)")
+                     f"evaluations (at most {most:.2g} h, not in the estimate)")
     return lines + [f"WARNING: {w}" for w in p["warnings"]]
