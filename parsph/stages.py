@@ -126,7 +126,7 @@ class Pipeline:
         self._accel_mr = multires.make_accelerations_multires(case.dim, self.viscous, self.interface,
                                                               self.transport, tv_at_boundary=True)
         self._h = self._m = None
-        self._state = self._state_list = None    # multires.ListState of the current list
+        self._state = None              # multires.ListState of the current list
 
     def sizes(self, parts):
         """(h, mass) of every particle (owned and ghosts) of a two-size run, from
@@ -147,13 +147,13 @@ class Pipeline:
         off, idx = nbr
         length, periodic = box
         n = parts.n_owned
-        if self._list is not idx:
+        new_list = self._list is not idx
+        if new_list:
             self._list = idx
             self._stale = True
         h, m = self.sizes(parts)
-        if self._state is None or self._state_list is not idx:     # once per build
+        if new_list:                    # once per build
             self._state = multires.ListState(h, parts.phase, n, off, idx)
-            self._state_list = idx
         ls = self._state
         self._density_mr(parts.x, h, m, parts.phase, ls.mixed, n, off, idx, ls.longest, length,
                          periodic, self.rho0, self.b_coeff, self.gamma, self.p_back, parts.theta,

@@ -457,6 +457,11 @@ def _fold_into_box(x, lo, length, periodic, axes):
         col[out] = v
 
 
+def _keys(n, ids):
+    """The order of every list: the global ids, or the local index when None."""
+    return np.arange(n, dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
+
+
 def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     """Neighbour list (CSR) of owned particles: all b with |r_ab| < support.
 
@@ -488,7 +493,7 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     counts = np.zeros(n_owned, np.int64)
     r2max = support * support
     offsets = np.zeros(n_owned + 1, np.int64)
-    key = np.arange(len(x), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
+    key = _keys(len(x), ids)
     if len(key) and (key.min() < 0 or key.max() >= 2 ** 31):
         # a key and a local index share one int64 in the sort of each list
         raise ValueError("particle ids must lie in [0, 2^31)")
@@ -527,36 +532,10 @@ def brute_force_neighbours(x, n_owned, length, periodic, support):
 # :func:`build_neighbour_list` with cells sized by the largest reach, and are
 # filtered here, in list order (the order by id is kept).
 
-@njit(parallel=True, cache=True)
-def _reach_filter(x, h, n_owned, offsets, nbr, length, periodic, skin, gather, count, out_off,
-                  out_nbr):
-    """Keep candidates b of a with |r_ab| < reach_ab + skin. Pass 1 (``count``)
-    writes the kept counts into out_off[a + 1]; pass 2 writes the kept indices."""
-    dim = x.shape[1]
-    for a in prange(n_owned):
-        ha = h[a]
-        j = 0 if count else out_off[a]
-        for k in range(offsets[a], offsets[a + 1]):
-            b = nbr[k]
-            r2 = 0.0
-            for d in range(dim):
-                dd = min_image(x[a, d] - x[b, d], length[d], periodic[d])
-                r2 += dd * dd
-            hb = h[b]
-            reach = 2.0 * max(ha, hb) if gather else ha + hb
-            reach += skin
-            if r2 < reach * reach:
-                if not count:
-                    out_nbr[j] = b
-                j += 1
-        if count:
-            out_off[a + 1] = j
-
-
 @njit(inline="always", cache=True)
 def _within_pair_reach(x, a, b, ha, hb, length, periodic, skin, gather):
-    """|r_ab| < reach_ab + skin, the separation by :func:`min_image` (the test of
-    :func:`_reach_filter`)."""
+    """|r_ab| < reach_ab + skin (``gather``: 2 max(h_a, h_b), else h_a + h_b), the
+    separation by :func:`min_image`."""
     r2 = 0.0
     for d in range(x.shape[1]):
         dd = min_image(x[a, d] - x[b, d], length[d], periodic[d])
@@ -564,6 +543,24 @@ def _within_pair_reach(x, a, b, ha, hb, length, periodic, skin, gather):
     reach = 2.0 * max(ha, hb) if gather else ha + hb
     reach += skin
     return r2 < reach * reach
+
+
+@njit(parallel=True, cache=True)
+def _reach_filter(x, h, n_owned, offsets, nbr, length, periodic, skin, gather, count, out_off,
+                  out_nbr):
+    """Keep candidates b of a with |r_ab| < reach_ab + skin. Pass 1 (``count``)
+    writes the kept counts into out_off[a + 1]; pass 2 writes the kept indices."""
+    for a in prange(n_owned):
+        ha = h[a]
+        j = 0 if count else out_off[a]
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, gather):
+                if not count:
+                    out_nbr[j] = b
+                j += 1
+        if count:
+            out_off[a + 1] = j
 
 
 @njit(parallel=True, cache=True)
@@ -618,7 +615,7 @@ def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
     margin = 1.0 + 1e-9        # the builds' separations round unlike the filter's
     off_a, nbr_a = build_neighbour_list(xs, n_owned, lo, length, periodic,
                                         (h_small + h_max + skin) * margin, ids=ids)
-    key = np.arange(len(xs), dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
+    key = _keys(len(xs), ids)
     large = np.flatnonzero(h > h_small)          # owned first: indices below n_owned
     n_own_b = int(np.searchsorted(large, n_owned))
     off_b, nbr_b = build_neighbour_list(np.ascontiguousarray(xs[large]), n_own_b, lo, length, periodic,

@@ -38,7 +38,6 @@ particle through the general path and compares):
   pairs of unequal sizes; and with one phase in its whole list it reads no phase
   (eq. 2.20 has no pair there, mu_ab = mu_aa), pairloops' one-phase loop.
 """
-import math
 from functools import lru_cache
 
 import numpy as np
@@ -52,7 +51,15 @@ from ..physics.pressure import pressure_pair
 from ..physics.surface_tension import csf_acceleration
 from ..physics.transport import transport_pair
 from ..physics.viscosity import viscous_pair
-from .pairloops import _CHUNK, _curvature_pair, _gather_separations, _image_box, _separation, _wrap
+from .pairloops import (
+    _CHUNK,
+    _curvature_pair,
+    _image_box,
+    _rows_wf,
+    _scratch_rows,
+    _separation,
+    _store_normal,
+)
 from .wendland import normalisation_of_h, wf_of_r2, wf_pair
 
 # the support list's reach, (2 max(h_a, h_b))^2 times this: a relative 1e-12 above,
@@ -112,26 +119,6 @@ class ListState:
 
 
 @njit(inline="always", cache=True)
-def _rows_wf(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, sf, dim3):
-    """Separations (minimum image, :func:`pairloops._wrap`: :func:`_separation`'s
-    values to the bit), r^2 and (W, F) at a's own scales of a's first m listed
-    neighbours into the scratch rows: loops without a carried sum, which the
-    compiler vectorises (square root and polynomial several at a time)."""
-    hx, hy, hz, lx, ly, lz = box
-    _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
-    for i in range(m):
-        dx = _wrap(sx[i], hx, lx)
-        dy = _wrap(sy[i], hy, ly)
-        dz = _wrap(sz[i], hz, lz)
-        sx[i] = dx
-        sy[i] = dy
-        sz[i] = dz
-        r2 = dx * dx + dy * dy + dz * dz
-        sr2[i] = r2
-        sw[i], sf[i] = wf_of_r2(r2, inv_ha, c_a)
-
-
-@njit(inline="always", cache=True)
 def _own_scales(ha, dim3):
     """(1/h_a, C(h_a)): the kernel scales of a's equal-size pairs."""
     return 1.0 / ha, normalisation_of_h(ha, dim3)
@@ -166,12 +153,7 @@ def make_density_multires(dim, pair_density=False):
                          p_over_theta2, support_nbr, n_support_nbr):
         box = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
-            sx = np.empty(longest)
-            sy = np.empty(longest)
-            sz = np.zeros(longest)
-            sr2 = np.empty(longest)
-            sw = np.empty(longest)
-            sf = np.empty(longest)
+            sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
             for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
                 ha = h[a]
                 inv_ha, c_a = _own_scales(ha, dim3)
@@ -283,12 +265,7 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
                                eta2_coef, mu_ab, epsilon, tv_coef, h_ref, w_dr_unit, acc, acc_tv):
         box = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
-            sx = np.empty(longest)
-            sy = np.empty(longest)
-            sz = np.zeros(longest)
-            sr2 = np.empty(longest)
-            sw = np.empty(longest)
-            sf = np.empty(longest)
+            sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
             for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
                 ha = h[a]
                 ita2 = inv_theta2[a]
@@ -306,10 +283,10 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
                 k0 = offsets[a]
                 k1 = k0 + n_support_nbr[a]
                 nl = n_liquid[a]
-                if not mixed[a] and (nl == 0 or nl == offsets[a + 1] - k0 or not use_iface):
+                one_phase = nl == 0 or nl == offsets[a + 1] - k0
+                if not mixed[a] and (one_phase or not use_iface):
                     # one size and, for eq. 2.20, one phase: a's scales for every pair, and
                     # with one phase mu_ab = mu_aa (the phase read only for the viscosity)
-                    one_phase = nl == 0 or nl == offsets[a + 1] - k0
                     mu_aa = mu_ab[pha, pha]
                     m = k1 - k0
                     _rows_wf(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, sf, dim3)
@@ -432,18 +409,7 @@ def make_normals_multires(dim, pair_kernel=False):
                     nx += coef * dx
                     ny += coef * dy
                     nz += coef * dz
-            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-            normal[a, 0] = nx
-            normal[a, 1] = ny
-            if dim3:
-                normal[a, 2] = nz
-            ok = nn > threshold_coef / ha
-            mask[a] = ok
-            inv = 1.0 / nn if ok else 0.0
-            nhat[a, 0] = nx * inv
-            nhat[a, 1] = ny * inv
-            if dim3:
-                nhat[a, 2] = nz * inv
+            _store_normal(a, nx, ny, nz, threshold_coef / ha, normal, nhat, mask, dim3)
 
     return normals_multires
 

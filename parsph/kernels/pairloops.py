@@ -117,6 +117,53 @@ def _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3):
 _CHUNK = 64
 
 
+@njit(inline="always", cache=True)
+def _scratch_rows(longest):
+    """A chunk's scratch rows (dx, dy, dz, r^2, W, F), each ``longest`` long; dz
+    zero, so 2D's z passes through :func:`_wrap` unchanged."""
+    return (np.empty(longest), np.empty(longest), np.zeros(longest), np.empty(longest),
+            np.empty(longest), np.empty(longest))
+
+
+@njit(inline="always", cache=True)
+def _rows_wf(x, a, nbr, k0, m, box, inv_h, c_norm, sx, sy, sz, sr2, sw, sf, dim3):
+    """Separations (minimum image by :func:`_wrap`: :func:`_separation`'s values to
+    the bit), r^2 and (W, F) at one smoothing length of a's first m listed
+    neighbours into the scratch rows: loops without a carried sum, which the
+    compiler vectorises (square root and polynomial several at a time).
+    ``box`` is :func:`_image_box`'s."""
+    hx, hy, hz, lx, ly, lz = box
+    _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
+    for i in range(m):
+        dx = _wrap(sx[i], hx, lx)
+        dy = _wrap(sy[i], hy, ly)
+        dz = _wrap(sz[i], hz, lz)
+        sx[i] = dx
+        sy[i] = dy
+        sz[i] = dz
+        r2 = dx * dx + dy * dy + dz * dz
+        sr2[i] = r2
+        sw[i], sf[i] = wf_of_r2(r2, inv_h, c_norm)
+
+
+@njit(inline="always", cache=True)
+def _store_normal(a, nx, ny, nz, threshold, normal, nhat, mask, dim3):
+    """Write n (eq. 2.16), the mask |n| > ``threshold`` and the unit normal n^
+    (0 where unmasked) of particle a."""
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    normal[a, 0] = nx
+    normal[a, 1] = ny
+    if dim3:
+        normal[a, 2] = nz
+    ok = nn > threshold
+    mask[a] = ok
+    inv = 1.0 / nn if ok else 0.0
+    nhat[a, 0] = nx * inv
+    nhat[a, 1] = ny * inv
+    if dim3:
+        nhat[a, 2] = nz * inv
+
+
 @lru_cache(maxsize=None)
 def make_density(dim):
     """Stage 1: theta (eq. 2.11), rho = m theta, p from eq. 2.12, and the support list.
@@ -242,18 +289,7 @@ def make_normals(dim):
                     nx += coef * dx
                     ny += coef * dy
                     nz += coef * dz
-            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-            normal[a, 0] = nx
-            normal[a, 1] = ny
-            if dim3:
-                normal[a, 2] = nz
-            ok = nn > threshold
-            mask[a] = ok
-            inv = 1.0 / nn if ok else 0.0
-            nhat[a, 0] = nx * inv
-            nhat[a, 1] = ny * inv
-            if dim3:
-                nhat[a, 2] = nz * inv
+            _store_normal(a, nx, ny, nz, threshold, normal, nhat, mask, dim3)
 
     return interface_normals
 
@@ -339,28 +375,13 @@ def make_accelerations(dim, viscous, surface_tension, interface, weighted=False,
                       n_liquid, n_owned, offsets, nbr, n_support_nbr, longest, length, periodic,
                       inv_h, c_norm, eta2, mass, mu_ab, sigma, epsilon, tv_coef, inv_w_dr, kappa, acc,
                       acc_st, acc_tv):
-        hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
+        box = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
-            sx = np.empty(longest)
-            sy = np.empty(longest)
-            sz = np.zeros(longest)
-            sr2 = np.empty(longest)
-            sw = np.empty(longest)
-            sf = np.empty(longest)
+            sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
             for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
                 k0 = offsets[a]
                 m = n_support_nbr[a]
-                _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
-                for i in range(m):
-                    dx = _wrap(sx[i], hx, lx)
-                    dy = _wrap(sy[i], hy, ly)
-                    dz = _wrap(sz[i], hz, lz)
-                    sx[i] = dx
-                    sy[i] = dy
-                    sz[i] = dz
-                    r2 = dx * dx + dy * dy + dz * dz
-                    sr2[i] = r2
-                    sw[i], sf[i] = wf_of_r2(r2, inv_h, c_norm)
+                _rows_wf(x, a, nbr, k0, m, box, inv_h, c_norm, sx, sy, sz, sr2, sw, sf, dim3)
                 ax = 0.0
                 ay = 0.0
                 az = 0.0

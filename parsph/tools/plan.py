@@ -172,7 +172,6 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
         # two sizes: the start settles first (Simulation.settle_size_boundaries),
         # at most this many force evaluations of the whole box, not in the wall time
         "settle_evaluations_max": SETTLE_MAX_ITERATIONS if d.coarse_factor > 1 else 0,
-        "seconds_per_evaluation": per_step_compute,
     }
 
 
@@ -200,7 +199,7 @@ def report(p):
         f"{'the measured cost' if p['cost_measured'] else 'COST'}, DEVELOPED, NETWORK, THREADS)",
     ]
     if p["settle_evaluations_max"]:
-        most = p["settle_evaluations_max"] * p["seconds_per_evaluation"] / 3600
+        most = p["settle_evaluations_max"] * p["seconds_per_step"] / 3600
         lines.append(f"two sizes: the start settles first, up to {p['settle_evaluations_max']} force "
                      f"evaluations (at most {most:.2g} h, not in the estimate)")
     return lines + [f"WARNING: {w}" for w in p["warnings"]]
