@@ -26,7 +26,7 @@ from .kernels.wendland import lattice_number_density
 from .physics.eos import gas_sound_speed, sound_speed_rule, sound_speed_terms, tensile_floor
 from .physics.transport import transport_background_pressure
 from .scenes import SCENE_MODULES
-from .scenes.lattice import ZONES, zoned_count
+from .scenes.lattice import ZONES, interface_distance, zone_radius, zoned_count
 from .schema import REQUIRED, CaseError, Key, nonnegative, positive, validate_block
 
 __all__ = ["CaseError", "Case", "build_case", "load_case", "apply_overrides", "read_yaml", "SCHEMA"]
@@ -448,6 +448,21 @@ def build_case(raw):
                 params=params, derived=derived, raw=tree)
 
 
+def _check_interface_zone(res, k, h, two_phase, distance):
+    """A CaseError where ``resolution.fine_zone: interface`` cannot follow one."""
+    if not two_phase or distance is None:
+        raise CaseError(
+            "case key 'resolution.fine_zone': value 'interface' needs two phases and a scene "
+            "with an initial interface (interface_distance); allowed here: 'cylinder', "
+            "'sphere', 'slab'")
+    # every pair an interface particle has (support (k + 1) h with a coarse one) inside the band
+    if res["fine_radius"] < 2 * k * h:
+        raise CaseError(
+            f"case key 'resolution.fine_radius': value {res['fine_radius']:g} is narrower than "
+            f"the coarse support 2 k h = {2 * k * h:.4g} for fine_zone 'interface'; allowed: "
+            f">= {2 * k * h:.4g}")
+
+
 def derive(scene, dim, res, flow, params):
     """Dimensional values from the dimensionless input (see module doc)."""
     L = 1.0
@@ -516,9 +531,13 @@ def derive(scene, dim, res, flow, params):
         raise CaseError(
             f"case key 'resolution.coarse_factor': value {k} does not divide the {n_side} particles "
             f"per side (L_over_h * h_over_dr); allowed: a factor of {n_side}")
+    distance = None
+    if k > 1 and res["fine_zone"] == "interface":
+        distance = interface_distance(scene, dim, L, params)
+        _check_interface_zone(res, k, h, two_phase, distance)
     n_particles = (n_side ** dim if k == 1 else
                    zoned_count(dim, n_side, dr, sc["lattice_offset"], k, res["fine_zone"],
-                               res["fine_radius"], L))
+                               zone_radius(res["fine_zone"], res["fine_radius"], h), L, distance))
     return Derived(L=L, h=h, dr=dr, n_side=n_side, n_particles=n_particles, rho_l=rho_l,
                    rho_g=rho_g, mu_l=mu_l, mu_g=mu_g, sigma=sigma, sound_speed_l=s_l,
                    sound_speed_g=s_g, B=B, B_g=B_g, theta0=theta0,

@@ -13,6 +13,7 @@ import time
 import numpy as np
 
 from . import faults
+from .adaptive import InterfaceRefinement
 from .health import Health
 from .integrator import TimeStep, choose, drift, drift_transport, kick, max_norm, two_largest_displacements
 from .kernels.cells import build_neighbour_list, build_neighbour_list_multires
@@ -22,6 +23,12 @@ from .stages import Pipeline
 
 # the most force evaluations a two-size start settles for (plan reports it)
 SETTLE_MAX_ITERATIONS = 1000
+# the most force evaluations that the particles of one split or merge relax for
+# (with their neighbours, down to RELAX_TOL of flow.density_error_target, or until
+# RELAX_STALL evaluations bring no new best)
+RELAX_ITERATIONS = 200
+RELAX_STALL = 50
+RELAX_TOL = 0.5
 
 
 class Simulation:
@@ -55,14 +62,26 @@ class Simulation:
         self.n_builds = 0
         self.timers = {"neighbours": 0.0, "stages": 0.0, "halo": 0.0, "update": 0.0}
         self.force_rebuild = False
+        self.relax_new = None          # ids of a refinement's new particles, until they relax
+        self.relax_evaluations = 0 if state is None else int(state.get("relax_evaluations", 0))
         self.n_out = 0
         self.health = Health(case, state)      # the per-step checks (health.py)
+        # the band of fine particles follows the interface (adaptive.py)
+        self.refinement = (InterfaceRefinement(case, state)
+                           if self.pipeline.multires and case.resolution.fine_zone == "interface"
+                           else None)
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
             self.travel = float(state["travel"])
             self.n_out = int(state["n_out"])
             self.force_rebuild = True
-        self.settle = self.settle_size_boundaries() if fresh and self.pipeline.multires else None
+        self.settle = None
+        if fresh and self.pipeline.multires:
+            if self.refinement is not None:     # the start's band stays as the scene drew it
+                self.refinement.active = False
+            self.settle = self.settle_size_boundaries()
+            if self.refinement is not None:
+                self.refinement.active = True
 
     # -- the two-size start ----------------------------------------------------------------
     def settle_size_boundaries(self, max_iterations=SETTLE_MAX_ITERATIONS, tol=None, damping=0.9):
@@ -80,9 +99,21 @@ class Simulation:
         falling. Deterministic and made of global reductions, so the same on
         any rank count. Returns (iterations, error before, error after).
         """
+        self.forces()                       # the first build orders the particles
+        out = self._relax(self._beside_a_size_boundary, max_iterations, tol, damping)
+        self.health.dt0 = None
+        return out
+
+    def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50):
+        """Damped dynamics at zero velocity for the owned particles ``moving()``
+        (a mask, asked again each iteration: a build reorders) until their global
+        largest density error is below ``tol`` (default a tenth of
+        ``flow.density_error_target``), has not fallen for ``stall`` iterations,
+        or ``max_iterations`` are done; the velocities are given back after (by
+        id across a build), the accelerations are those of the last positions.
+        Returns (iterations, error before, error after)."""
         p, d = self.parts, self.case.derived
         tol = 0.1 * d.density_error_target if tol is None else tol
-        self.forces()                       # the first build orders the particles
         n = p.n_owned
         v_start, ids_start, builds = p.v[:n].copy(), p.id[:n].copy(), self.n_builds
         p.v[:n] = 0.0
@@ -93,14 +124,14 @@ class Simulation:
             if it:
                 self.forces()
             n = p.n_owned
-            band = self._beside_a_size_boundary()
+            band = moving()
             err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
             errors.append(self.slabs.max([float(err[band].max()) if band.any() else 0.0])[0])
             if errors[-1] < tol or it == max_iterations:
                 break
-            # stop where it no longer falls: 50 iterations without a new best
+            # stop where it no longer falls
             best, stalled = (errors[-1], 0) if errors[-1] < best else (best, stalled + 1)
-            if stalled >= 50:
+            if stalled >= stall:
                 break
             dt, _ = self.global_dt(check=False)
             if self.n_builds != built:      # a new list reorders: the relaxation velocity restarts
@@ -114,7 +145,6 @@ class Simulation:
         # the next force evaluation refreshes the ghosts' and the accelerations
         n = p.n_owned
         p.v[:n] = v_start if self.n_builds == builds else self._by_id(ids_start, v_start, p.id[:n])
-        self.health.dt0 = None
         return it, errors[0], errors[-1]
 
     def _beside_a_size_boundary(self):
@@ -123,6 +153,14 @@ class Simulation:
         p, n = self.parts, self.parts.n_owned
         other = p.level[idx] != np.repeat(p.level[:n], np.diff(off))
         return np.add.reduceat(other.astype(np.int64), off[:-1]) > 0 if n else np.zeros(0, bool)
+
+    def _beside(self, ids):
+        """Owned particles whose id is in ``ids`` (sorted) or that have one in their list."""
+        off, idx = self.nbr
+        p, n = self.parts, self.parts.n_owned
+        hit = np.isin(p.id, ids)
+        near = np.add.reduceat(hit[idx].astype(np.int64), off[:-1]) > 0 if n else np.zeros(0, bool)
+        return hit[:n] | near
 
     def _by_id(self, ids, values, want):
         """values[k] of the particle ids[k], for the ids in ``want``, across ranks."""
@@ -143,7 +181,9 @@ class Simulation:
                 "max_density_error_gas": float(self.max_density_error[0]),
                 "max_density_error_liquid": float(self.max_density_error[1]),
                 "time": self.t, "t_plus": self.t / self.case.derived.t_c, "dim": self.case.dim,
-                "case": self.case.to_yaml()}
+                "case": self.case.to_yaml(),
+                **({} if self.refinement is None else
+                   {**self.refinement.loop_state(), "relax_evaluations": self.relax_evaluations})}
 
     # -- one force evaluation ------------------------------------------------------------
     def _pair_work(self):
@@ -176,6 +216,8 @@ class Simulation:
             s.rebuild(p, wrap=False)
         elif rebuild:
             s.rebuild(p, work=self._pair_work())
+            if self.refinement is not None and self.refinement.active:
+                self._refine()
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
@@ -211,6 +253,28 @@ class Simulation:
         self.timers["neighbours"] += t2 - t1
         self.timers["stages"] += t3 - t2
         self.n_pairs = int(nbr[0][-1])
+
+    def _refine(self):
+        """Split and merge against the interface (adaptive.py), then migrate the
+        new particles and rebuild the ghosts; the faces stay."""
+        split, merged = self.refinement.adapt(self.slabs, self.parts)
+        if split or merged:
+            self.slabs.rebuild(self.parts, rebalance=False)
+            self.n_global = self.slabs.total(self.parts.n_owned)
+            self.relax_new = self.refinement.new_ids
+
+    def _relax_new_particles(self):
+        """The new particles of a split or merge move to rest among their
+        neighbours before the step goes on (at most ``RELAX_ITERATIONS`` force
+        evaluations; docs/method.md, "Refinement that follows the interface")."""
+        new, self.relax_new = self.relax_new, None
+        self.refinement.active = False
+        dt0 = self.health.dt0
+        self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
+                                      tol=RELAX_TOL * self.case.derived.density_error_target)
+        self.relax_evaluations += self.last_relax[0]
+        self.health.dt0 = dt0
+        self.refinement.active = True
 
     def memory_bytes(self):
         """Bytes of this rank's arrays: the particles' fields (owned and ghosts)
@@ -262,6 +326,8 @@ class Simulation:
         self.travel = float(top[-1] + top[-2])
         self.timers["update"] += time.perf_counter() - t0
         self.forces()
+        if self.relax_new is not None:
+            self._relax_new_particles()
         t0 = time.perf_counter()
         kick(p.v[:p.n_owned], p.acc[:p.n_owned], 0.5 * dt)
         self.timers["update"] += time.perf_counter() - t0

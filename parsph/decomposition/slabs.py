@@ -99,7 +99,7 @@ class Slabs:
         """Rank owning each x coordinate under the current bounds."""
         return np.clip(np.searchsorted(self.bounds, x0, side="right") - 1, 0, self.size - 1)
 
-    def rebuild(self, parts, wrap=True, work=None):
+    def rebuild(self, parts, wrap=True, work=None, rebalance=True):
         """At a neighbour-list rebuild: wrap, rebalance if needed, migrate, sort, new ghosts.
 
         The owned particles are put in cell order (:func:`parsph.kernels.cells.cell_order`)
@@ -111,20 +111,22 @@ class Slabs:
         ``work`` (one weight per owned particle, its pair count in the last list)
         makes the balancer measure and level the pairs per rank instead of the
         particles; the faces never change a result (sums run in id order).
+        ``rebalance=False`` keeps the faces and the measured imbalance (the second
+        pass after the refinement that follows the interface, adaptive.py).
         """
         t0 = time.perf_counter()
         parts.drop_ghosts()
         if wrap:
             self.wrap(parts.x)
         x0 = parts.x[:parts.n_owned, 0]
-        if work is None:
+        if rebalance and work is None:
             self.imbalance = _spread(self.comm.allgather(parts.n_owned))
-        else:
+        elif rebalance:
             work = np.asarray(work, dtype=np.float64)
             self.imbalance = self._work_imbalance(x0, work)
         moved = False
-        if self.size > 1 and balance.should_rebalance(self.imbalance, self.imbalance_threshold,
-                                                      self.reached):
+        if rebalance and self.size > 1 and balance.should_rebalance(
+                self.imbalance, self.imbalance_threshold, self.reached):
             new = balance.equal_count_bounds(self.comm, x0, self.L, self.halo, weights=work)
             log.info("load balance: %s imbalance %.1f %% > %.0f %%; slab faces moved",
                      "particle" if work is None else "pair", 100 * self.imbalance,

@@ -59,3 +59,40 @@ def merge(x, v, mass, groups, length=None, periodic=None):
         out_x[:, d] = x[first, d] + np.bincount(g, weights=mass * rel[:, d], minlength=n_groups) / m
         out_v[:, d] = np.bincount(g, weights=mass * v[:, d], minlength=n_groups) / m
     return out_x, out_v, m
+
+
+def coarse_cells(x, L, cell_edge, offset):
+    """The C-order index of each point's cell on the fixed coarse lattice of the
+    zoned start (cells of edge ``cell_edge`` from ``offset`` per axis, the scene's
+    lattice offset on the transverse axes), positions taken into [0, L)."""
+    n_cells = int(round(L / cell_edge))
+    cell = np.zeros(len(x), np.int64)
+    for d in range(x.shape[1]):
+        c = np.floor(np.mod(x[:, d] - offset[d], L) / cell_edge).astype(np.int64)
+        cell = cell * n_cells + np.clip(c, 0, n_cells - 1)
+    return cell
+
+
+def merge_groups(cell, phase, ids, size):
+    """Groups of ``size`` rows to merge: rows of one phase in one coarse cell, taken
+    ``size`` at a time in id order (a cell's remainder stays as it is).
+
+    Returns (order, groups): the rows of the groups in (phase, cell, id) order and
+    each one's group 0..G-1, so that :func:`merge` of ``x[order]`` etc. sums every
+    group's members in id order, whatever the rows' order was.
+    """
+    order = np.lexsort((ids, cell, phase))
+    key = (phase[order].astype(np.int64) << 58) | cell[order]
+    first = np.r_[True, key[1:] != key[:-1]] if len(key) else np.zeros(0, bool)
+    run_start = np.maximum.accumulate(np.where(first, np.arange(len(key)), 0))
+    rank_in_run = np.arange(len(key)) - run_start
+    run_len = np.bincount(np.cumsum(first) - 1)[np.cumsum(first) - 1] if len(key) else run_start
+    keep = rank_in_run < (run_len // size) * size
+    order = order[keep]
+    members = np.flatnonzero(keep)
+    groups = np.zeros(len(order), np.int64)
+    if len(order):
+        # a new group every ``size`` members of a run (runs are whole multiples here)
+        new = (rank_in_run[members] % size) == 0
+        groups = np.cumsum(new) - 1
+    return order, groups

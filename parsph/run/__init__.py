@@ -183,6 +183,9 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
         "stages": sim.pipeline.describe(), "snapshots": sim.n_out, "status": status,
         "nodes": host.nodes(s.allgather_objects(host.this_node()))})
     summary.update(sim.health.accuracy())
+    if sim.refinement is not None:
+        summary["refinement"] = {**sim.refinement.loop_state(),
+                                 "relax_evaluations": sim.relax_evaluations}
     if restart_path:
         summary["restarted_from"] = restart_path
     rundir.write_summary(run_dir, summary, s.is_root())

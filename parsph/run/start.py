@@ -11,7 +11,7 @@ import os
 from ..case import Case, derived_changes, stored_tree
 from ..health import past_stability
 from ..io import checkpoint, rundir, snapshot
-from ..simulation import Simulation
+from ..simulation import RELAX_ITERATIONS, Simulation
 from . import driver
 
 log = logging.getLogger("parsph.run")
@@ -121,6 +121,12 @@ def log_start(sim, restart_path):
         it, before, after = sim.settle
         log.info("two sizes: the start settled beside the size boundaries in %d iterations, "
                  "density error there %.2f %% -> %.2f %%", it, 100 * before, 100 * after)
+    if sim.refinement is not None and s.is_root():
+        log.warning("resolution.fine_zone 'interface': the band of fine particles follows the "
+                    "interface by splits and merges, each relaxed for up to %d force "
+                    "evaluations; density errors beside new particles can pass "
+                    "flow.density_error_target (experimental: docs/method.md, 'Refinement that "
+                    "follows the interface')", RELAX_ITERATIONS)
     for key, value, stable in past_stability(c.time):
         if s.is_root():
             log.warning("time.%s = %g is past its stability limit %g: expect the run to fail",

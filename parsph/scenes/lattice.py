@@ -35,14 +35,20 @@ def transverse_coordinates(n_side, dr, offset=0.0):
 # one coarse particle at its centre, with k times the spacing and h. The two
 # lattices tile the box without gap or overlap whatever the zone's shape (its
 # edge is a staircase of coarse cells).
-ZONES = ("cylinder", "sphere", "slab")
+# ``interface``: the start's zone is the band within ``radius`` of the scene's
+# initial interface (its ``interface_distance`` hook); in the run the band
+# follows the interface (parsph/adaptive.py).
+ZONES = ("cylinder", "sphere", "slab", "interface")
 
 
-def in_zone(x, zone, radius, L=1.0):
+def in_zone(x, zone, radius, L=1.0, distance=None):
     """Whether points x lie in the fine zone: ``cylinder``, within ``radius`` of the
     box's centre line along x (2D: the band |y - L/2| <= radius); ``sphere``,
-    within ``radius`` of the box centre; ``slab``, |x - L/2| <= radius."""
+    within ``radius`` of the box centre; ``slab``, |x - L/2| <= radius;
+    ``interface``, ``distance(x)`` (the distance to the initial interface) <= radius."""
     c = 0.5 * L
+    if zone == "interface":
+        return distance(x) <= radius
     if zone == "slab":
         return np.abs(x[:, 0] - c) <= radius
     if zone == "sphere":
@@ -57,14 +63,14 @@ def _coarse_centres(dim, n_side, dr, k, offset, x_lo=-np.inf, x_hi=np.inf):
     return x, ids
 
 
-def zoned_count(dim, n_side, dr, offset, k, zone, radius, L=1.0):
+def zoned_count(dim, n_side, dr, offset, k, zone, radius, L=1.0, distance=None):
     """The particle count of the two-size lattice."""
     x, _ = _coarse_centres(dim, n_side, dr, k, offset)
-    fine = int(in_zone(x, zone, radius, L).sum())
+    fine = int(in_zone(x, zone, radius, L, distance).sum())
     return fine * k ** dim + (len(x) - fine)
 
 
-def zoned_lattice(dim, n_side, dr, x_lo, x_hi, offset, k, zone, radius, L=1.0):
+def zoned_lattice(dim, n_side, dr, x_lo, x_hi, offset, k, zone, radius, L=1.0, distance=None):
     """(x, ids, level) of the two-size lattice with x in [x_lo, x_hi): level 0
     the fine sites (ids their index in the fine lattice), level 1 the coarse ones
     (ids n_side^dim + their cell's index), so ids are global and the same on any
@@ -80,10 +86,10 @@ def zoned_lattice(dim, n_side, dr, x_lo, x_hi, offset, k, zone, radius, L=1.0):
     for d in range(dim):
         cell = cell * (n_side // k) + idx[:, d] // k
     xc_all, _ = _coarse_centres(dim, n_side, dr, k, offset)
-    fine_cell = in_zone(xc_all, zone, radius, L)
+    fine_cell = in_zone(xc_all, zone, radius, L, distance)
     keep = fine_cell[cell]
     xc, idc = _coarse_centres(dim, n_side, dr, k, offset, x_lo, x_hi)
-    coarse = ~in_zone(xc, zone, radius, L)
+    coarse = ~in_zone(xc, zone, radius, L, distance)
     x = np.concatenate([xf[keep], xc[coarse]])
     ids = np.concatenate([idf[keep], n_side ** dim + idc[coarse]])
     level = np.concatenate([np.zeros(int(keep.sum()), np.int8), np.ones(int(coarse.sum()), np.int8)])
@@ -99,4 +105,20 @@ def case_lattice(case, x_lo, x_hi, offset=0.0):
         x, ids = lattice(case.dim, d.n_side, d.dr, x_lo, x_hi, offset)
         return x, ids, np.zeros(len(ids), np.int8)
     return zoned_lattice(case.dim, d.n_side, d.dr, x_lo, x_hi, offset, r.coarse_factor,
-                         r.fine_zone, r.fine_radius, d.L)
+                         r.fine_zone, zone_radius(r.fine_zone, r.fine_radius, d.h), d.L,
+                         interface_distance(case.scene, case.dim, d.L, case.params))
+
+
+def zone_radius(zone, radius, h):
+    """The start's zone radius: ``fine_radius``, and for ``interface`` 2 h more,
+    as in the run, where a coarse particle splits within ``fine_radius`` of a
+    particle that has the other phase within 2 h (parsph/adaptive.py)."""
+    return radius + 2.0 * h if zone == "interface" else radius
+
+
+def interface_distance(scene, dim, L, params):
+    """x -> the distance to scene's initial interface (its optional hook
+    ``interface_distance(dim, L, params, x)``), or None where it has none."""
+    from . import hook
+    f = hook(scene, "interface_distance")
+    return None if f is None else (lambda x: f(dim, L, params, x))

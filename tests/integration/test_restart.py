@@ -183,3 +183,33 @@ def test_restart_with_two_sizes_repeats_the_run(tmp_path):
     assert (levels == 1).sum() == 128 and (levels == 0).sum() == 512
     for k in a:
         assert np.array_equal(a[k], b[k])
+
+
+def test_restart_with_the_band_following_the_interface_repeats_the_run(tmp_path):
+    """Splits under way (helpers.ADAPTIVE_DROP with fine_radius 0.17, coarse
+    particles ahead of the moving drop split from about step 250): the
+    checkpoint carries the next new id and the totals, and the restart ends as
+    the uninterrupted run, bit for bit."""
+    from ..helpers import ADAPTIVE_DROP
+    raw = {**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"], "fine_radius": 0.17},
+           "time": {"end": 1.0, "output_every": 1.0}, "checkpoint": {"every_steps": 290, "keep": 2}}
+
+    def go(run_dir, steps, restart=None):
+        case = build_case({**raw, "time": {**raw["time"], "max_steps": steps},
+                           "output": {"dir": str(run_dir)}})
+        return run(case, Slabs(MPI.COMM_SELF, case), str(run_dir), overwrite=restart is None,
+                   restart=restart)
+
+    go(tmp_path / "a", 340)
+    go(tmp_path / "b", 290)
+    with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1]) as fh:
+        split_at_restart = int(fh.attrs["refined_split"])
+    go(tmp_path / "b", 340, restart="latest")
+    with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1]) as fh:
+        split_at_end = int(fh.attrs["refined_split"])
+    print(f"split by step 290: {split_at_restart}, by 340: {split_at_end}")
+    assert 0 < split_at_restart < split_at_end
+    a = _state(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1])
+    b = _state(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1])
+    for k in a:
+        assert np.array_equal(a[k], b[k])

@@ -17,6 +17,7 @@ from parsph.decomposition.balance import max_slabs
 from parsph.decomposition.slabs import Slabs
 from parsph.simulation import Simulation
 
+from ..helpers import ADAPTIVE_DROP, adaptive_drop
 from ..helpers import fits as _fits
 
 CASE_2D = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": _fits(24), "h_over_dr": 2.0},
@@ -115,6 +116,31 @@ def test_two_phase_two_sizes_serial_equals_parallel(raw, steps):
     if max_slabs(case.derived.L, 2 * case.derived.h_max + case.derived.skin) < MPI.COMM_WORLD.Get_size():
         pytest.skip(f"the two-size {case.dim}D case's halo (4.3 h) fits fewer ranks")
     _compare(raw, steps)
+
+
+@pytest.mark.mpi(min_size=2)
+def test_refinement_following_the_interface_serial_equals_parallel():
+    """Splits and merges (helpers.adaptive_drop) decided, numbered and summed the
+    same on any rank count: the same particles, ids and bits."""
+    comm = MPI.COMM_WORLD
+    case = build_case(ADAPTIVE_DROP)
+    if max_slabs(case.derived.L, 2 * case.derived.h_max + case.derived.skin) < comm.Get_size():
+        pytest.skip("the two-size drop's halo (4.3 h) fits at most 5 ranks at L/h 24")
+    _, _, sim = adaptive_drop(comm)
+    par = _gather_sorted(sim, comm)
+    result = None
+    if comm.Get_rank() == 0:
+        _, _, ser_sim = adaptive_drop(MPI.COMM_SELF)
+        ser = _gather_sorted(ser_sim, MPI.COMM_SELF)
+        r = ser_sim.refinement
+        print(f"{comm.Get_size()} ranks vs 1: split {r.n_split}, merged {r.n_merged}, "
+              f"{len(ser['id'])} particles")
+        result = {"changed": r.n_split > 0 and r.n_merged > 0,
+                  "same": (sim.refinement.n_split, sim.refinement.n_merged, sim.refinement.next_id)
+                  == (r.n_split, r.n_merged, r.next_id),
+                  "bitwise": all(np.array_equal(par[k], ser[k]) for k in ("id", "x", "v"))}
+    result = comm.bcast(result, root=0)
+    assert result["changed"] and result["same"] and result["bitwise"]
 
 
 @pytest.mark.mpi(min_size=2)

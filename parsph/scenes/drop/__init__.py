@@ -43,6 +43,13 @@ def interface_measure(dim, L, params):
     return 2 * math.pi * R if dim == 2 else 4 * math.pi * R * R
 
 
+def interface_distance(dim, L, params, x):
+    """Distance of points x from the round drop's surface |x - L/2| = R (a shape
+    mode's small amplitude aside): the start's band of
+    ``resolution.fine_zone: interface``."""
+    return np.abs(np.sqrt(((x - 0.5 * L) ** 2).sum(axis=1)) - params["radius"])
+
+
 def _volume_radius(dim, R, n, a):
     """R_n keeping the deformed drop's volume equal to the round one's."""
     th = np.linspace(0.0, np.pi, 4001)

@@ -81,6 +81,15 @@ def interface_measure(dim, L, params):
     return 2 * L if dim == 2 else 2 * math.pi * r0 * L
 
 
+def interface_distance(dim, L, params, x):
+    """Distance of points x from the initial interface, the column's surface
+    r = r0 (its 2D slice: |y - L/2| = r0): the start's band of
+    ``resolution.fine_zone: interface``."""
+    c = 0.5 * L
+    r = np.abs(x[:, 1] - c) if dim == 2 else np.hypot(x[:, 1] - c, x[:, 2] - c)
+    return np.abs(r - params["r0"])
+
+
 def liquid_mask(x, dim, L, r0):
     """Eq. 3.1 (3D) or its central xy slice (2D)."""
     c = 0.5 * L

@@ -1,0 +1,79 @@
+"""Refinement that follows the interface (parsph/adaptive.py): its searches
+against brute force, its merge groups, and a run that splits and merges
+keeping mass, volume, momentum and ids."""
+import numpy as np
+import pytest
+
+from parsph.kernels.proximity import any_within
+from parsph.physics.refinement import coarse_cells, merge_groups
+
+from ..helpers import adaptive_drop
+
+
+def _brute(xq, reach, xt, length, periodic, tq=None, tt=None):
+    d = xt[None, :, :] - xq[:, None, :]
+    for ax in range(xq.shape[1]):
+        if periodic[ax]:
+            d[..., ax] -= length[ax] * np.round(d[..., ax] / length[ax])
+    r = np.sqrt((d * d).sum(axis=2))
+    ok = r < np.broadcast_to(reach, (len(xq),))[:, None]
+    if tq is not None:
+        ok &= tq[:, None] != tt[None, :]
+    return ok.any(axis=1)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("slab", [False, True])
+def test_any_within_is_brute_force(dim, slab):
+    rng = np.random.default_rng(dim + 10 * slab)
+    length = np.ones(dim)
+    periodic = np.ones(dim, bool)
+    if slab:                        # a slab with its ghosts: the x axis open
+        periodic[0] = False
+    xt = rng.random((400, dim))
+    xq = rng.random((300, dim))
+    tq, tt = rng.integers(0, 2, 300), rng.integers(0, 2, 400)
+    for reach in (0.03, 0.11, rng.uniform(0.02, 0.2, 300), 0.45):
+        got = any_within(xq, reach, xt, np.zeros(dim), length, periodic)
+        assert np.array_equal(got, _brute(xq, reach, xt, length, periodic))
+        got = any_within(xq, reach, xt, np.zeros(dim), length, periodic, tag_q=tq, tag_t=tt)
+        assert np.array_equal(got, _brute(xq, reach, xt, length, periodic, tq, tt))
+
+
+def test_merge_groups_take_whole_groups_of_one_phase_and_cell_in_id_order():
+    # 2D, cells of 0.25 from an offset: cell 0 holds 5 gas rows and 3 liquid, cell 5 holds 4 gas
+    x = np.array([[0.1, 0.1]] * 8 + [[0.3, 0.4]] * 4)
+    phase = np.array([0, 0, 0, 0, 0, 1, 1, 1, 0, 0, 0, 0], np.int8)
+    ids = np.array([9, 3, 7, 1, 5, 2, 4, 6, 40, 30, 20, 10])
+    cell = coarse_cells(x, 1.0, 0.25, np.array([0.0, 0.0]))
+    assert list(cell) == [0] * 8 + [5] * 4
+    order, groups = merge_groups(cell, phase, ids, 4)
+    # the gas of cell 0 gives one group of its four smallest ids, id 9 stays; the
+    # liquid's three stay; cell 5's four form the second group
+    assert list(ids[order]) == [1, 3, 5, 7, 10, 20, 30, 40]
+    assert list(groups) == [0, 0, 0, 0, 1, 1, 1, 1]
+    # the rows' order does not matter
+    perm = np.random.default_rng(1).permutation(len(ids))
+    o2, g2 = merge_groups(cell[perm], phase[perm], ids[perm], 4)
+    assert list(ids[perm][o2]) == list(ids[order]) and list(g2) == list(groups)
+
+
+def test_a_run_that_splits_and_merges_keeps_mass_volume_momentum_and_ids():
+    """A moving drop whose band first narrows (fine gas merges) and then widens
+    (coarse particles split), helpers.adaptive_drop: the fine-equivalent count
+    n_fine + k^D n_coarse of each phase is an exact invariant, so the mass and
+    the volume at rest are kept; momentum to round-off."""
+    before, after, sim = adaptive_drop()
+    r = sim.refinement
+    print(f"split {r.n_split}, merged {r.n_merged}, relaxation evaluations {sim.relax_evaluations}; "
+          f"mass {before['mass']!r} -> {after['mass']!r}")
+    assert r.n_split > 0 and r.n_merged > 0
+    assert after["fine_equivalent"] == before["fine_equivalent"]
+    assert abs(after["mass"] - before["mass"]) <= 1e-14 * before["mass"]
+    for ph in (0, 1):
+        assert abs(after["volume"][ph] - before["volume"][ph]) <= 1e-14 * before["volume"][ph]
+    assert np.abs(after["momentum"] - before["momentum"]).max() <= 1e-12 * before["momentum_scale"]
+    ids = after["ids"]
+    assert len(np.unique(ids)) == len(ids) == sim.n_global
+    # every new id after the zoned start's range, none reused
+    assert ids.max() < r.next_id
