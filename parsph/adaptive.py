@@ -1,7 +1,8 @@
 """Refinement that follows the interface (``resolution.fine_zone: interface``).
 
-docs/method.md, "Refinement that follows the interface". At each neighbour
-build that the skin makes due, after the migration and the new ghosts, every
+docs/method.md, "Refinement that follows the interface". At a neighbour build
+that the skin makes due, once the particles may have closed in on the band's
+edge by half its slack (``due``), after the migration and the new ghosts, every
 rank marks its interface particles (a particle of the other phase within
 2 h), gathers their positions from all ranks and then
 
@@ -40,6 +41,12 @@ class InterfaceRefinement:
         self.split_within = r.fine_radius
         self.merge_beyond = r.fine_radius + 2.0 * self.dr_coarse
         self.interface_reach = 2.0 * d.h
+        # Adapt once the particles may have closed in by half the slack between the
+        # band and the widest support of an interface particle, (k + 1) h, less a
+        # skin for the interval until the next build: the sum of the builds'
+        # travels (the two largest displacements, which bound any pair's approach)
+        # since the last adaptation measures it.
+        self.every = max(0.5 * (r.fine_radius - (self.k + 1) * d.h) - d.skin, 0.0)
         self.offset = np.r_[0.0, np.full(case.dim - 1, d.lattice_offset)]
         # the zoned start's ids end below n_side^D + (n_side / k)^D (scenes/lattice.py)
         state = state or {}
@@ -47,12 +54,21 @@ class InterfaceRefinement:
         self.active = True          # off while the start settles
         self.n_split = int(state.get("refined_split", 0))       # totals over the run (global)
         self.n_merged = int(state.get("refined_merged", 0))
+        self.moved = float(state.get("refined_moved", 0.0))
         self.new_ids = np.zeros(0, np.int64)
 
     def loop_state(self):
         """What a checkpoint keeps of the refinement (the next new id, the totals)."""
         return {"next_id": self.next_id, "refined_split": self.n_split,
-                "refined_merged": self.n_merged}
+                "refined_merged": self.n_merged, "refined_moved": self.moved}
+
+    def due(self, travel):
+        """At a neighbour build with ``travel`` since the last: whether to adapt now."""
+        self.moved += travel
+        if self.moved < self.every:
+            return False
+        self.moved = 0.0
+        return True
 
     def adapt(self, slabs, parts):
         """Split and merge this rank's owned particles (ghosts present, positions

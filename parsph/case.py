@@ -60,8 +60,8 @@ SCHEMA: dict = {
         "L_over_h": Key("int", 64, lambda v: v >= 8, "an integer >= 8"),
         "h_over_dr": Key("float", 2.0, lambda v: 1.0 <= v <= 4.0, "a number in [1, 4]"),
         # particles of two sizes (scenes/lattice.py): L_over_h is the finest
-        "coarse_factor": Key("int", 1, lambda v: 1 <= v <= 4,
-                             "an integer 1-4 (k dr, k h outside fine_zone)"),
+        # (k dr and k h outside fine_zone)
+        "coarse_factor": Key("int", 1, lambda v: 1 <= v <= 4, "an integer 1-4"),
         "fine_zone": Key("str", "cylinder", choices=ZONES),
         "fine_radius": Key("float", 0.25, lambda v: 0 < v <= 0.5, "in (0, 0.5]"),
     },

@@ -215,8 +215,10 @@ class Simulation:
             p.x, p.x_build = p.x_build, p.x
             s.rebuild(p, wrap=False)
         elif rebuild:
+            travel = self.travel
             s.rebuild(p, work=self._pair_work())
-            if self.refinement is not None and self.refinement.active:
+            r = self.refinement
+            if r is not None and r.active and math.isfinite(travel) and r.due(travel):
                 self._refine()
         else:
             s.refresh(p, ["x", "v"])

@@ -56,10 +56,12 @@ def _totals(sim):
 def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20):
     """(totals at the start, totals at the end, the Simulation) of ADAPTIVE_DROP run
     ``narrow_steps`` with the split/merge distances of fine_radius 0.17, then
-    ``wide_steps`` with those of a band wider than the start's."""
+    ``wide_steps`` with those of a band wider than the start's, adapting at
+    every neighbour build."""
     case = build_case(ADAPTIVE_DROP)
     sim = Simulation(case, Slabs(comm, case))
     r, h = sim.refinement, case.derived.h
+    r.every = 0.0                   # adapt at every build
     before = _totals(sim)
     for split_within, merge_beyond, steps in ((0.17, 0.17 + r.dr_coarse, narrow_steps),
                                               (0.25 + 2 * h + r.dr_coarse, 1.0, wide_steps)):
