@@ -29,7 +29,7 @@ import numpy as np
 
 from ..integrator import TimeStep
 from ..particles import DTYPES, width
-from ..simulation import SETTLE_MAX_ITERATIONS
+from ..simulation import RELAX_ITERATIONS, SETTLE_MAX_ITERATIONS
 from ..stages import csf_terms
 
 # seconds per owned-or-ghost particle-step on one core, full two-phase physics,
@@ -172,6 +172,8 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
         # two sizes: the start settles first (Simulation.settle_size_boundaries),
         # at most this many force evaluations of the whole box, not in the wall time
         "settle_evaluations_max": SETTLE_MAX_ITERATIONS if d.coarse_factor > 1 else 0,
+        # the band following the interface: the start's count, which splits and merges change
+        "follows_interface": d.coarse_factor > 1 and case.resolution.fine_zone == "interface",
     }
 
 
@@ -202,4 +204,8 @@ def report(p):
         most = p["settle_evaluations_max"] * p["seconds_per_step"] / 3600
         lines.append(f"two sizes: the start settles first, up to {p['settle_evaluations_max']} force "
                      f"evaluations (at most {most:.2g} h, not in the estimate)")
+    if p["follows_interface"]:
+        lines.append(f"the band follows the interface: the particles are the start's; splits and "
+                     f"merges change them, and each adaptation's relaxation (up to "
+                     f"{RELAX_ITERATIONS} force evaluations) is not in the estimate")
     return lines + [f"WARNING: {w}" for w in p["warnings"]]

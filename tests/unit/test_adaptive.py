@@ -77,3 +77,28 @@ def test_a_run_that_splits_and_merges_keeps_mass_volume_momentum_and_ids():
     assert len(np.unique(ids)) == len(ids) == sim.n_global
     # every new id after the zoned start's range, none reused
     assert ids.max() < r.next_id
+
+
+def test_the_interface_zone_checks_its_keys_and_draws_the_start_band():
+    from parsph.case import CaseError, build_case
+    from parsph.scenes import build_particles
+
+    from ..helpers import ADAPTIVE_DROP
+    tg = {"scene": "taylor_green", "dim": 2,
+          "resolution": {"L_over_h": 16, "coarse_factor": 2, "fine_zone": "interface"}}
+    with pytest.raises(CaseError, match="resolution.fine_zone.*'interface' needs two phases"):
+        build_case(tg)
+    narrow = {**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"], "fine_radius": 0.1}}
+    with pytest.raises(CaseError, match=r"resolution.fine_radius.*0.1 is narrower.*>= 0.1667"):
+        build_case(narrow)
+    case = build_case(ADAPTIVE_DROP)
+    d = case.derived
+    p = build_particles(case)
+    assert len(p["x"]) == d.n_particles
+    # fine particles within fine_radius + 2 h of the circle (their coarse cell's
+    # centre is), coarse ones beyond
+    r = np.abs(np.sqrt(((p["x"] - 0.5) ** 2).sum(axis=1)) - 0.2)
+    cell_half_diagonal = np.sqrt(2) * d.dr
+    assert r[p["level"] == 0].max() <= 0.25 + 2 * d.h + cell_half_diagonal
+    assert r[p["level"] == 1].min() > 0.25 + 2 * d.h - cell_half_diagonal
+    assert (p["level"] == 1).any()
