@@ -218,8 +218,11 @@ class Simulation:
             travel = self.travel
             s.rebuild(p, work=self._pair_work())
             r = self.refinement
-            if r is not None and r.active and math.isfinite(travel) and r.due(travel):
-                self._refine()
+            if r is not None and math.isfinite(travel):
+                if not r.active:            # a relaxation's build: its moves count for the next
+                    r.moved += travel
+                elif r.due(travel):
+                    self._refine()
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
