@@ -78,6 +78,10 @@ def progress_line(sim, loop0, steps0, t_end):
         eta = steps_left * sim.n_global / max(rate, 1e-300)
         s = sim.slabs
         extra = f"  imbalance {100 * s.imbalance:.1f} %" if s.size > 1 else ""
+        r = sim.refinement
+        if r is not None:       # the band following the interface: its particles and their cost
+            extra += (f"  particles {sim.n_global} (split {r.n_split}, merged {r.n_merged}, "
+                      f"relaxation evaluations {sim.relax_evaluations})")
         return (f"step {sim.step}  t+ {sim.t_plus:.4f}  dt {sim.dt:.3g} ({sim.dt_limit})  "
                 f"{rate:.3g} particle-steps/s  ETA {hms(eta)}{extra}")
     return line
