@@ -107,18 +107,18 @@ class InterfaceRefinement:
             new.append(self._children(p, split_rows, parents))
         merged_ids = cand_id[order]
         gone = np.isin(p.id[:n], merged_ids)
+        # each group's first row: its smallest id, which the merged particle takes
+        first = np.r_[0, np.flatnonzero(np.diff(groups)) + 1] if n_groups else np.zeros(0, int)
         if n_groups:
             x_m, v_m, _ = merge(cand_x[order], cand_v[order], np.ones(len(order)), groups,
                                 length=np.full(dim, self.L), periodic=np.ones(dim, bool))
-            first = np.r_[0, np.flatnonzero(np.diff(groups)) + 1]
             mine = np.isin(merged_ids[first], p.id[:n][merge_rows])
             new.append(_carried(x_m[mine], v_m[mine], cand_phase[order][first][mine],
                                 np.ones(int(mine.sum()), np.int8), merged_ids[first][mine], dim))
-        first_ids = merged_ids[np.r_[0, np.flatnonzero(np.diff(groups)) + 1]] if n_groups else []
         # every rank's new particles (global, sorted): the relaxation that follows moves them
         self.new_ids = np.unique(np.concatenate([
             parents, np.arange(self.next_id, self.next_id + len(parents) * (self.size - 1)),
-            np.asarray(first_ids, np.int64)]))
+            merged_ids[first]]).astype(np.int64))
         gone[split_rows] = True
         parts.keep(np.flatnonzero(~gone))
         for block in new:
