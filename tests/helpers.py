@@ -2,6 +2,7 @@
 import math
 import os
 
+import numpy as np
 from mpi4py import MPI
 
 from parsph.case import build_case
@@ -40,7 +41,6 @@ ADAPTIVE_DROP = {"scene": "drop", "dim": 2,
 
 
 def _totals(sim):
-    import numpy as np
     p, n, s = sim.parts, sim.parts.n_owned, sim.slabs
     m = sim.pipeline.particle_mass(p.phase[:n], p.level[:n])
     size = sim.case.derived.coarse_factor ** sim.case.dim
