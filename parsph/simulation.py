@@ -271,13 +271,17 @@ class Simulation:
     def _relax_new_particles(self):
         """The new particles of a split or merge move to rest among their
         neighbours before the step goes on (at most ``RELAX_ITERATIONS`` force
-        evaluations; docs/method.md, "Refinement that follows the interface")."""
+        evaluations and one more with the velocities given back; docs/method.md,
+        "Refinement that follows the interface")."""
         new, self.relax_new = self.relax_new, None
         self.refinement.active = False
         dt0 = self.health.dt0
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target)
-        self.relax_evaluations += self.last_relax[0]
+        # the relaxation's forces are those of zero velocity (no viscous term): the
+        # step's kick takes the forces of the relaxed positions with the velocities back
+        self.forces()
+        self.relax_evaluations += self.last_relax[0] + 1
         self.health.dt0 = dt0
         self.refinement.active = True
 
