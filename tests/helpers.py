@@ -62,6 +62,7 @@ def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20):
     sim = Simulation(case, Slabs(comm, case))
     r, h = sim.refinement, case.derived.h
     r.every = 0.0                   # adapt at every build
+    sim.forces()                    # the scene's velocities in the forces, as run() starts
     before = _totals(sim)
     for split_within, merge_beyond, steps in ((0.17, 0.17 + r.dr_coarse, narrow_steps),
                                               (0.25 + 2 * h + r.dr_coarse, 1.0, wide_steps)):
