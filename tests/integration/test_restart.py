@@ -16,8 +16,8 @@ RAW = {"scene": "drop", "dim": 2, "resolution": {"L_over_h": 16, "h_over_dr": 2.
        "time": {"end": 10.0, "output_every": 5.0}, "checkpoint": {"every_steps": 20, "keep": 2}}
 
 
-def _run(run_dir, max_steps, restart=None):
-    case = build_case({**RAW, "time": {**RAW["time"], "max_steps": max_steps},
+def _run(run_dir, max_steps, restart=None, raw=RAW):
+    case = build_case({**raw, "time": {**raw["time"], "max_steps": max_steps},
                        "output": {"dir": str(run_dir)}})
     return run(case, Slabs(MPI.COMM_SELF, case), str(run_dir), overwrite=restart is None,
                restart=restart)
@@ -167,15 +167,9 @@ def test_restart_with_two_sizes_repeats_the_run(tmp_path):
            "resolution": {"L_over_h": 16, "h_over_dr": 2.0, "coarse_factor": 2, "fine_zone": "slab"},
            "time": {"end": 1.0, "output_every": 1.0}, "checkpoint": {"every_steps": 20, "keep": 2}}
 
-    def go(run_dir, steps, restart=None):
-        case = build_case({**raw, "time": {**raw["time"], "max_steps": steps},
-                           "output": {"dir": str(run_dir)}})
-        return run(case, Slabs(MPI.COMM_SELF, case), str(run_dir), overwrite=restart is None,
-                   restart=restart)
-
-    go(tmp_path / "a", 60)
-    go(tmp_path / "b", 20)
-    go(tmp_path / "b", 60, restart="latest")
+    _run(tmp_path / "a", 60, raw=raw)
+    _run(tmp_path / "b", 20, raw=raw)
+    _run(tmp_path / "b", 60, restart="latest", raw=raw)
     a = _state(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1])
     b = _state(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1])
     with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1]) as fh:
@@ -194,17 +188,11 @@ def test_restart_with_the_band_following_the_interface_repeats_the_run(tmp_path)
     raw = {**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"], "fine_radius": 0.17},
            "time": {"end": 1.0, "output_every": 1.0}, "checkpoint": {"every_steps": 290, "keep": 2}}
 
-    def go(run_dir, steps, restart=None):
-        case = build_case({**raw, "time": {**raw["time"], "max_steps": steps},
-                           "output": {"dir": str(run_dir)}})
-        return run(case, Slabs(MPI.COMM_SELF, case), str(run_dir), overwrite=restart is None,
-                   restart=restart)
-
-    go(tmp_path / "a", 340)
-    go(tmp_path / "b", 290)
+    _run(tmp_path / "a", 340, raw=raw)
+    _run(tmp_path / "b", 290, raw=raw)
     with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "b"))[-1]) as fh:
         split_at_restart = int(fh.attrs["refined_split"])
-    go(tmp_path / "b", 340, restart="latest")
+    _run(tmp_path / "b", 340, restart="latest", raw=raw)
     with h5py.File(checkpoint.list_checkpoints(str(tmp_path / "a"))[-1]) as fh:
         split_at_end = int(fh.attrs["refined_split"])
     print(f"split by step 290: {split_at_restart}, by 340: {split_at_end}")
