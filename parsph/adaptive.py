@@ -13,7 +13,9 @@ rank marks its interface particles (a particle of the other phase within
   (the margin keeps a merged particle, whose centre of mass lies inside its
   cell, from splitting at once), k^D of one phase in one cell of the start's
   coarse lattice, taken in id order, into one at their centre of mass with their
-  mass and momentum (``physics/refinement.merge``).
+  mass and momentum (``physics/refinement.merge``); the gas only, unless
+  ``resolution.coarsen_liquid``: a coarse particle inside the liquid meets its
+  fine neighbours out of rest, and the liquid is where the break-up is.
 
 Every rank groups the same gathered candidates in id order, so the outcome,
 its ids and its arithmetic do not depend on the rank count. A child takes its
@@ -28,6 +30,8 @@ import numpy as np
 from .kernels.proximity import any_within
 from .physics.refinement import coarse_cells, merge, merge_groups, split
 
+LIQUID = 1      # the scenes' phase tag of the liquid (the dense phase)
+
 
 class InterfaceRefinement:
     """Split and merge against the interface, on one rank's particles."""
@@ -41,6 +45,7 @@ class InterfaceRefinement:
         self.split_within = r.fine_radius
         self.merge_beyond = r.fine_radius + 2.0 * self.dr_coarse
         self.interface_reach = 2.0 * d.h
+        self.coarsen_liquid = bool(r.coarsen_liquid)
         # Adapt once the particles may have closed in by half the slack between the
         # band and the widest support of an interface particle, (k + 1) h, less a
         # skin for the interval until the next build: the sum of the builds'
@@ -85,7 +90,7 @@ class InterfaceRefinement:
         near = any_within(p.x[:n], reach, targets, np.zeros(dim), np.full(dim, self.L),
                           np.ones(dim, np.bool_))
         split_rows = np.flatnonzero((level == 1) & near)
-        merge_rows = np.flatnonzero((level == 0) & ~near)
+        merge_rows = np.flatnonzero((level == 0) & ~near & (self.coarsen_liquid | (p.phase[:n] != LIQUID)))
 
         # the same candidates on every rank, in id order
         got = slabs.allgather_objects((p.id[split_rows], p.id[merge_rows], p.x[merge_rows],

@@ -64,6 +64,8 @@ SCHEMA: dict = {
         "coarse_factor": Key("int", 1, lambda v: 1 <= v <= 4, "an integer 1-4"),
         "fine_zone": Key("str", "cylinder", choices=ZONES),
         "fine_radius": Key("float", 0.25, lambda v: 0 < v <= 0.5, "in (0, 0.5]"),
+        # fine_zone interface: whether the liquid's interior may merge to the coarse size
+        "coarsen_liquid": Key("bool", False),
     },
     "flow": {
         "We": Key("float", 1.4, positive, "> 0"),
@@ -133,6 +135,7 @@ class Resolution:
     coarse_factor: int = 1
     fine_zone: str = "cylinder"
     fine_radius: float = 0.25
+    coarsen_liquid: bool = False
 
 
 class Flow(Mapping):
@@ -532,8 +535,12 @@ def derive(scene, dim, res, flow, params):
             f"case key 'resolution.coarse_factor': value {k} does not divide the {n_side} particles "
             f"per side (L_over_h * h_over_dr); allowed: a factor of {n_side}")
     distance = None
+    if res.get("coarsen_liquid", False) and not (k > 1 and res["fine_zone"] == "interface"):
+        raise CaseError(
+            "case key 'resolution.coarsen_liquid': value true applies to resolution.fine_zone "
+            f"'interface' with coarse_factor > 1 (here {res['fine_zone']!r}, {k}); allowed: false")
     if k > 1 and res["fine_zone"] == "interface":
-        distance = interface_distance(scene, dim, L, params)
+        distance = interface_distance(scene, dim, L, params, res.get("coarsen_liquid", False))
         _check_interface_zone(res, k, h, two_phase, distance)
     n_particles = (n_side ** dim if k == 1 else
                    zoned_count(dim, n_side, dr, sc["lattice_offset"], k, res["fine_zone"],

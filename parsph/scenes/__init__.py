@@ -32,9 +32,9 @@ and, as functions that import on demand (so the solver never loads post):
   (:mod:`parsph.post.study_report`; without one, the analytic comparison);
 * ``interface_measure(dim, L, params)`` (optional): the initial interface
   length or area, for the stability map's energy bound;
-* ``interface_distance(dim, L, params, x)`` (optional): the distance of points
-  x from the initial interface, the start's band of
-  ``resolution.fine_zone: interface``.
+* ``interface_distance(dim, L, params, x)`` (optional): the signed distance of
+  points x from the initial interface, negative in the liquid, for the start's
+  band of ``resolution.fine_zone: interface``.
 
 :func:`hook` reads an optional one. Adding a scene is one package here and
 nothing else: every sub-package of this folder is a scene (``SCENE_MODULES``).

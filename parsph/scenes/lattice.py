@@ -36,8 +36,9 @@ def transverse_coordinates(n_side, dr, offset=0.0):
 # lattices tile the box without gap or overlap whatever the zone's shape (its
 # edge is a staircase of coarse cells).
 # ``interface``: the start's zone is the band within ``radius`` of the scene's
-# initial interface (its ``interface_distance`` hook); in the run the band
-# follows the interface (parsph/adaptive.py).
+# initial interface (its ``interface_distance`` hook) and, unless
+# resolution.coarsen_liquid, the whole liquid; in the run the band follows the
+# interface (parsph/adaptive.py).
 ZONES = ("cylinder", "sphere", "slab", "interface")
 
 
@@ -45,7 +46,8 @@ def in_zone(x, zone, radius, L=1.0, distance=None):
     """Whether points x lie in the fine zone: ``cylinder``, within ``radius`` of the
     box's centre line along x (2D: the band |y - L/2| <= radius); ``sphere``,
     within ``radius`` of the box centre; ``slab``, |x - L/2| <= radius;
-    ``interface``, ``distance(x)`` (the distance to the initial interface) <= radius."""
+    ``interface``, ``distance(x)`` (from the initial interface, or from the
+    liquid: :func:`interface_distance`) <= radius."""
     c = 0.5 * L
     if zone == "interface":
         return distance(x) <= radius
@@ -106,7 +108,8 @@ def case_lattice(case, x_lo, x_hi, offset=0.0):
         return x, ids, np.zeros(len(ids), np.int8)
     return zoned_lattice(case.dim, d.n_side, d.dr, x_lo, x_hi, offset, r.coarse_factor,
                          r.fine_zone, zone_radius(r.fine_zone, r.fine_radius, d.h), d.L,
-                         interface_distance(case.scene, case.dim, d.L, case.params))
+                         interface_distance(case.scene, case.dim, d.L, case.params,
+                                            r.coarsen_liquid))
 
 
 def zone_radius(zone, radius, h):
@@ -116,9 +119,16 @@ def zone_radius(zone, radius, h):
     return radius + 2.0 * h if zone == "interface" else radius
 
 
-def interface_distance(scene, dim, L, params):
-    """x -> the distance to scene's initial interface (its optional hook
-    ``interface_distance(dim, L, params, x)``), or None where it has none."""
+def interface_distance(scene, dim, L, params, coarsen_liquid=False):
+    """x -> the distance of x from the start's fine core, or None where the scene
+    has no hook ``interface_distance(dim, L, params, x)`` (a signed distance,
+    negative in the liquid): from the interface, |d|, where the liquid may be
+    coarse (``coarsen_liquid``), else from the liquid, max(d, 0), so the liquid
+    starts fine throughout."""
     from . import hook
     f = hook(scene, "interface_distance")
-    return None if f is None else (lambda x: f(dim, L, params, x))
+    if f is None:
+        return None
+    if coarsen_liquid:
+        return lambda x: np.abs(f(dim, L, params, x))
+    return lambda x: np.maximum(f(dim, L, params, x), 0.0)

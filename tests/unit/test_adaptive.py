@@ -102,3 +102,50 @@ def test_the_interface_zone_checks_its_keys_and_draws_the_start_band():
     assert r[p["level"] == 0].max() <= 0.25 + 2 * d.h + cell_half_diagonal
     assert r[p["level"] == 1].min() > 0.25 + 2 * d.h - cell_half_diagonal
     assert (p["level"] == 1).any()
+
+
+def test_the_liquid_starts_fine_and_merges_only_where_coarsen_liquid_says():
+    """The liquid's interior beyond the band: fine at the default, coarse with
+    resolution.coarsen_liquid; the key outside fine_zone interface is a CaseError."""
+    from parsph.case import CaseError, build_case
+    from parsph.scenes import build_particles
+
+    from ..helpers import ADAPTIVE_DROP
+    res = {**ADAPTIVE_DROP["resolution"], "L_over_h": 48, "fine_radius": 0.09}
+    inner = 0.2 - 0.09 - 2.0 / 48                # the band's inner edge (radius 0.068)
+    levels = {}
+    for coarsen in (False, True):
+        case = build_case({**ADAPTIVE_DROP, "resolution": {**res, "coarsen_liquid": coarsen}})
+        p = build_particles(case)
+        assert len(p["x"]) == case.derived.n_particles
+        r = np.sqrt(((p["x"] - 0.5) ** 2).sum(axis=1))
+        levels[coarsen] = p["level"][r < inner - np.sqrt(2) * case.derived.dr]
+    assert (levels[False] == 0).all() and len(levels[False])
+    assert (levels[True] == 1).all() and len(levels[True])
+    with pytest.raises(CaseError, match=r"resolution.coarsen_liquid.*fine_zone 'interface'.*'cylinder'"):
+        build_case({**ADAPTIVE_DROP, "resolution": {**res, "fine_zone": "cylinder",
+                                                    "coarsen_liquid": True}})
+
+
+@pytest.mark.parametrize("coarsen", [False, True])
+def test_the_liquid_merges_only_with_coarsen_liquid(coarsen):
+    """One adaptation with a merge distance inside the drop: the gas merges
+    either way, the liquid's interior only with resolution.coarsen_liquid."""
+    from mpi4py import MPI
+
+    from parsph.case import build_case
+    from parsph.decomposition import Slabs
+    from parsph.simulation import Simulation
+
+    from ..helpers import ADAPTIVE_DROP
+    case = build_case({**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"],
+                                                       "coarsen_liquid": coarsen}})
+    sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+    r, p = sim.refinement, sim.parts
+    r.split_within, r.merge_beyond = 0.0, 0.06   # no splits; merge 0.06 from the interface
+    _, n_merged = r.adapt(sim.slabs, p)
+    n = p.n_owned
+    coarse = p.level[:n] == 1
+    new = np.isin(p.id[:n], r.new_ids)
+    assert n_merged > 0 and (coarse & new & (p.phase[:n] == 0)).any()
+    assert (coarse & (p.phase[:n] == 1)).any() == coarsen

@@ -44,10 +44,10 @@ def interface_measure(dim, L, params):
 
 
 def interface_distance(dim, L, params, x):
-    """Distance of points x from the round drop's surface |x - L/2| = R (a shape
-    mode's small amplitude aside): the start's band of
-    ``resolution.fine_zone: interface``."""
-    return np.abs(np.sqrt(((x - 0.5 * L) ** 2).sum(axis=1)) - params["radius"])
+    """Signed distance of points x from the round drop's surface |x - L/2| = R
+    (a shape mode's small amplitude aside), negative in the liquid: the start's
+    band of ``resolution.fine_zone: interface``."""
+    return np.sqrt(((x - 0.5 * L) ** 2).sum(axis=1)) - params["radius"]
 
 
 def _volume_radius(dim, R, n, a):

@@ -82,12 +82,12 @@ def interface_measure(dim, L, params):
 
 
 def interface_distance(dim, L, params, x):
-    """Distance of points x from the initial interface, the column's surface
-    r = r0 (its 2D slice: |y - L/2| = r0): the start's band of
-    ``resolution.fine_zone: interface``."""
+    """Signed distance of points x from the initial interface, the column's
+    surface r = r0 (its 2D slice: |y - L/2| = r0), negative in the liquid: the
+    start's band of ``resolution.fine_zone: interface``."""
     c = 0.5 * L
     r = np.abs(x[:, 1] - c) if dim == 2 else np.hypot(x[:, 1] - c, x[:, 2] - c)
-    return np.abs(r - params["r0"])
+    return r - params["r0"]
 
 
 def liquid_mask(x, dim, L, r0):
