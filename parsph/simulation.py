@@ -104,13 +104,15 @@ class Simulation:
         self.health.dt0 = None
         return out
 
-    def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50):
+    def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50, keep_csf=False):
         """Damped dynamics at zero velocity for the owned particles ``moving()``
         (a mask, asked again each iteration: a build reorders) until their global
         largest density error is below ``tol`` (default a tenth of
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
         or ``max_iterations`` are done; the velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
+        ``keep_csf``: between builds the evaluations keep the surface tension of
+        the last full one (``Pipeline.compute(relax=True)``).
         Returns (iterations, error before, error after)."""
         p, d = self.parts, self.case.derived
         tol = 0.1 * d.density_error_target if tol is None else tol
@@ -122,7 +124,7 @@ class Simulation:
         best, stalled = math.inf, 0
         for it in range(max_iterations + 1):
             if it:
-                self.forces()
+                self.forces(relax=keep_csf)
             n = p.n_owned
             band = moving()
             err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
@@ -196,7 +198,7 @@ class Simulation:
         off = self.nbr[0]
         return np.diff(off) if len(off) == self.parts.n_owned + 1 else None
 
-    def forces(self):
+    def forces(self, relax=False):
         s, p = self.slabs, self.parts
         due = self.travel >= self.skin
         # a restart whose first step is a build step anyway builds as the uninterrupted run does
@@ -252,7 +254,7 @@ class Simulation:
         nbr = self.nbr
         t2 = time.perf_counter()
         self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
-                              reduce_sum=s.exact_sum)
+                              reduce_sum=s.exact_sum, relax=relax)
         t3 = time.perf_counter()
         self.timers["halo"] = s.comm_seconds
         self.timers["neighbours"] += t2 - t1
@@ -277,7 +279,8 @@ class Simulation:
         self.refinement.active = False
         dt0 = self.health.dt0
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
-                                      tol=RELAX_TOL * self.case.derived.density_error_target)
+                                      tol=RELAX_TOL * self.case.derived.density_error_target,
+                                      keep_csf=True)
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
         self.forces()

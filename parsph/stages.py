@@ -127,6 +127,7 @@ class Pipeline:
                                                               self.transport, tv_at_boundary=True)
         self._h = self._m = None
         self._state = None              # multires.ListState of the current list
+        self._acc_csf = None            # the last full evaluation's surface tension (owned rows)
 
     def sizes(self, parts):
         """(h, mass) of every particle (owned and ghosts) of a two-size run, from
@@ -143,11 +144,16 @@ class Pipeline:
             return self.mass_levels[phase, level]
         return self.mass[phase]
 
-    def _compute_multires(self, parts, nbr, box, refresh, reduce_sum):
+    def _compute_multires(self, parts, nbr, box, refresh, reduce_sum, relax=False):
         off, idx = nbr
         length, periodic = box
         n = parts.n_owned
         new_list = self._list is not idx
+        # a relaxation's evaluation on the list of the last full one: the density and the
+        # pair forces anew, the surface tension of the last full evaluation kept (its
+        # rows are those of this list)
+        keep_csf = (relax and not new_list and self.surface_tension and self._acc_csf is not None
+                    and len(self._acc_csf) == n)
         if new_list:
             self._list = idx
             self._stale = True
@@ -160,6 +166,13 @@ class Pipeline:
                          parts.volume, parts.rho, parts.p, parts.inv_theta2, parts.p_over_theta2,
                          ls.support_nbr, ls.n_support_nbr)
         sup = (off, ls.support_nbr, ls.n_support_nbr)
+        if keep_csf:
+            refresh(["inv_theta2", "p_over_theta2"])
+            self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
+                           ls.n_liquid, ls.mixed, n, *sup, ls.longest, length, periodic, 0.01, self.mu_ab,
+                           self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
+            parts.acc[:n] += self._acc_csf[:n]
+            return
         if self.surface_tension:
             refresh(["volume", "inv_theta2", "p_over_theta2"])
             self._colour_mr(parts.x, h, parts.phase, parts.volume, ls.n_liquid, n, *sup, length,
@@ -174,9 +187,11 @@ class Pipeline:
                        ls.n_liquid, ls.mixed, n, *sup, ls.longest, length, periodic, 0.01, self.mu_ab,
                        self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
         if self.surface_tension:
+            acc_pairs = parts.acc[:n].copy()
             self._csf_mr(parts.x, h, parts.rho, parts.volume, parts.normal, parts.nhat, parts.mask, n,
                          *sup, length, periodic, self.sigma, parts.kappa, parts.acc_st, parts.acc)
             self._remove_net_csf_force(parts, reduce_sum)
+            self._acc_csf = parts.acc[:n] - acc_pairs     # what a relaxation's evaluation keeps
 
     def describe(self):
         """The stages and terms that run, for the log."""
@@ -202,7 +217,7 @@ class Pipeline:
             stages.append(f"two sizes (h and {self.coarse_factor} h; kernels/multires.py)")
         return "; ".join(stages)
 
-    def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None):
+    def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None, relax=False):
         """Run stages 1-5 on the owned particles of ``parts``.
 
         Parameters
@@ -213,9 +228,13 @@ class Pipeline:
         refresh : callable(list of field names) updating ghost copies
         reduce_sum : callable(values (n, k)) -> global column sums (the CSF net force);
             a plain local sum if None
+        relax : bool
+            Two sizes, an evaluation of the relaxation of new particles: on the
+            list of the last full evaluation, stages 2-3 and the CSF are skipped and
+            the surface-tension acceleration of that evaluation is added again.
         """
         if self.multires:
-            self._compute_multires(parts, nbr, box, refresh, reduce_sum)
+            self._compute_multires(parts, nbr, box, refresh, reduce_sum, relax)
             return
         off, idx = nbr
         length, periodic = box

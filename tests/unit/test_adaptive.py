@@ -149,3 +149,31 @@ def test_the_liquid_merges_only_with_coarsen_liquid(coarsen):
     new = np.isin(p.id[:n], r.new_ids)
     assert n_merged > 0 and (coarse & new & (p.phase[:n] == 0)).any()
     assert (coarse & (p.phase[:n] == 1)).any() == coarsen
+
+
+def test_a_relaxation_evaluation_keeps_the_surface_tension_of_the_last_full_one():
+    """Pipeline.compute(relax=True) on the list of the last full evaluation: the
+    density anew, and at unchanged positions the accelerations of a full
+    evaluation to round-off (the surface tension kept, not recomputed)."""
+    from mpi4py import MPI
+
+    from parsph.case import build_case
+    from parsph.decomposition import Slabs
+    from parsph.simulation import Simulation
+
+    from ..helpers import ADAPTIVE_DROP
+    case = build_case(ADAPTIVE_DROP)
+    sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+    sim.forces()
+    s, p, n = sim.slabs, sim.parts, sim.parts.n_owned
+    full = p.acc[:n].copy()
+    assert np.abs(p.acc_st[:n]).max() > 0           # surface tension acts
+    lo, length, periodic = s.search_box()
+    rho = p.rho[:n].copy()
+    p.rho[:n] = 0.0
+    p.color[:n] = -1.0                              # stage 2 would overwrite it
+    sim.pipeline.compute(p, sim.nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
+                         reduce_sum=s.exact_sum, relax=True)
+    assert np.array_equal(p.rho[:n], rho)
+    assert (p.color[:n] == -1.0).all()
+    assert np.abs(p.acc[:n] - full).max() <= 1e-12 * np.abs(full).max()
