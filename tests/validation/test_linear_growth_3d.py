@@ -1,5 +1,6 @@
 """The linear Rayleigh-Plateau instability in 3D at the shipped defaults
-(cases/rp3d_linear.yaml: k r0 = 0.628, a tenth of the paper's start): the
+(cases/rp3d_linear.yaml: k r0 = 0.628, a tenth of the paper's start, epsilon
+0.1 as in the 3D cases): the
 first Fourier mode of the slice radii grows at the viscous linear-theory rate
 (parsph/scenes/rayleigh_plateau/linear_growth.py: w t_c = 0.301) within 5 %, the goal. Two
 ranks, about 10 minutes: make test-slow."""
@@ -16,9 +17,6 @@ from ..helpers import MPI_ENV
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the goal is not met: at the shipped epsilon = 0.5 the column grows "
-                   "20 % too fast (w t_c 0.361 against 0.301; 9 % too slow at epsilon = 0), "
-                   "docs/validation.md 'The linear instability in 3D'")
 def test_small_amplitude_column_grows_at_the_linear_rate(tmp_path):
     out = tmp_path / "lin"
     cmd = ["mpirun", "--oversubscribe", "-n", "2", sys.executable, "-m", "parsph",
@@ -27,6 +25,9 @@ def test_small_amplitude_column_grows_at_the_linear_rate(tmp_path):
     import yaml
     case = yaml.safe_load(open(out / "case.yaml"))
     assert case["derived"]["background_pressure_acts"] == "transport"
+    # the interface term the 3D cases ship: the goal holds for whatever epsilon ships
+    shipped = yaml.safe_load(open(os.path.join(CASES, "rp3d_L32.yaml")))["flow"]["epsilon"]
+    assert case["flow"]["epsilon"] == shipped
     t, amp = growth_history(str(out))
     sel = (t >= 0.6 - 1e-9) & (t <= 3.0 + 1e-9)
     w, c = fit_growth(t[sel], amp[sel])
