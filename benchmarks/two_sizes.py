@@ -3,7 +3,8 @@
     NUMBA_NUM_THREADS=1 python benchmarks/two_sizes.py [L_over_h] [steps] [rounds] [dim]
 
 The paper case (cases/rp2d_L64.yaml's flow; dim 3: cases/rp3d_L32.yaml's, h/dr
-1.5625, epsilon 0.5) at finest L/h, one process: one size, and two sizes
+1.5625, with epsilon 0.5, the 3D cases' value when docs/performance.md's
+figures were taken) at finest L/h, one process: one size, and two sizes
 (resolution.coarse_factor 2 outside the band |y - L/2| <= fine_radius 0.25).
 Each round times ``steps`` steps of each after 5 warm-up steps, alternating,
 and prints ms per step, particles and particle-steps per second; the last
