@@ -535,12 +535,13 @@ def derive(scene, dim, res, flow, params):
             f"case key 'resolution.coarse_factor': value {k} does not divide the {n_side} particles "
             f"per side (L_over_h * h_over_dr); allowed: a factor of {n_side}")
     distance = None
-    if res.get("coarsen_liquid", False) and not (k > 1 and res["fine_zone"] == "interface"):
+    coarsen_liquid = res.get("coarsen_liquid", False)
+    if coarsen_liquid and not (k > 1 and res["fine_zone"] == "interface"):
         raise CaseError(
             "case key 'resolution.coarsen_liquid': value true applies to resolution.fine_zone "
             f"'interface' with coarse_factor > 1 (here {res['fine_zone']!r}, {k}); allowed: false")
     if k > 1 and res["fine_zone"] == "interface":
-        distance = interface_distance(scene, dim, L, params, res.get("coarsen_liquid", False))
+        distance = interface_distance(scene, dim, L, params, coarsen_liquid)
         _check_interface_zone(res, k, h, two_phase, distance)
     n_particles = (n_side ** dim if k == 1 else
                    zoned_count(dim, n_side, dr, sc["lattice_offset"], k, res["fine_zone"],

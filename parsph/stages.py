@@ -66,6 +66,7 @@ class Pipeline:
         self.interface = d.two_phase and self.epsilon > 0
         self.zero_net_force = self.surface_tension and f.setting("csf_zero_net_force")
         self.csf_net_force = 0.0        # last step's |F_net| / sum |m a_st|
+        self.net_csf_acc = None         # the uniform acceleration that correction subtracted
         # per-phase constants, indexed by phase (0 gas, 1 liquid)
         gam = [f.setting("gamma_g"), f.gamma_l] if d.two_phase else [f.gamma_l, f.gamma_l]
         self.mass = np.array([d.mass_g, d.mass_l])
@@ -127,7 +128,6 @@ class Pipeline:
                                                               self.transport, tv_at_boundary=True)
         self._h = self._m = None
         self._state = None              # multires.ListState of the current list
-        self._acc_csf = None            # the last full evaluation's surface tension (owned rows)
 
     def sizes(self, parts):
         """(h, mass) of every particle (owned and ghosts) of a two-size run, from
@@ -149,11 +149,10 @@ class Pipeline:
         length, periodic = box
         n = parts.n_owned
         new_list = self._list is not idx
-        # a relaxation's evaluation on the list of the last full one: the density and the
-        # pair forces anew, the surface tension of the last full evaluation kept (its
-        # rows are those of this list)
-        keep_csf = (relax and not new_list and self.surface_tension and self._acc_csf is not None
-                    and len(self._acc_csf) == n)
+        # a relaxation's evaluation on the list of an earlier (full) one: the density and
+        # the pair forces anew, that evaluation's surface tension (acc_st, its rows this
+        # list's) and net-force correction added again
+        keep_csf = relax and not new_list and self.surface_tension
         if new_list:
             self._list = idx
             self._stale = True
@@ -166,14 +165,7 @@ class Pipeline:
                          parts.volume, parts.rho, parts.p, parts.inv_theta2, parts.p_over_theta2,
                          ls.support_nbr, ls.n_support_nbr)
         sup = (off, ls.support_nbr, ls.n_support_nbr)
-        if keep_csf:
-            refresh(["inv_theta2", "p_over_theta2"])
-            self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
-                           ls.n_liquid, ls.mixed, n, *sup, ls.longest, length, periodic, 0.01, self.mu_ab,
-                           self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
-            parts.acc[:n] += self._acc_csf[:n]
-            return
-        if self.surface_tension:
+        if self.surface_tension and not keep_csf:
             refresh(["volume", "inv_theta2", "p_over_theta2"])
             self._colour_mr(parts.x, h, parts.phase, parts.volume, ls.n_liquid, n, *sup, length,
                             periodic, parts.color, ls.band)
@@ -186,12 +178,14 @@ class Pipeline:
         self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
                        ls.n_liquid, ls.mixed, n, *sup, ls.longest, length, periodic, 0.01, self.mu_ab,
                        self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
-        if self.surface_tension:
-            acc_pairs = parts.acc[:n].copy()
+        if keep_csf:
+            parts.acc[:n] += parts.acc_st[:n]           # 0 on the unmasked rows, as _csf_mr adds
+            if self.net_csf_acc is not None:
+                subtract_uniform(parts.acc, n, self.net_csf_acc)
+        elif self.surface_tension:
             self._csf_mr(parts.x, h, parts.rho, parts.volume, parts.normal, parts.nhat, parts.mask, n,
                          *sup, length, periodic, self.sigma, parts.kappa, parts.acc_st, parts.acc)
             self._remove_net_csf_force(parts, reduce_sum)
-            self._acc_csf = parts.acc[:n] - acc_pairs     # what a relaxation's evaluation keeps
 
     def describe(self):
         """The stages and terms that run, for the log."""
@@ -317,5 +311,6 @@ class Pipeline:
         tot = reduce_sum(cols) if reduce_sum is not None else cols.sum(axis=0)
         f_net, f_abs = tot[:self.dim], tot[self.dim]
         self.csf_net_force = float(np.sqrt((f_net ** 2).sum()) / f_abs) if f_abs > 0 else 0.0
-        if self.zero_net_force:
-            subtract_uniform(parts.acc, n, f_net / self.m_total)
+        self.net_csf_acc = f_net / self.m_total if self.zero_net_force else None
+        if self.net_csf_acc is not None:
+            subtract_uniform(parts.acc, n, self.net_csf_acc)

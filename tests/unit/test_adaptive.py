@@ -131,16 +131,9 @@ def test_the_liquid_starts_fine_and_merges_only_where_coarsen_liquid_says():
 def test_the_liquid_merges_only_with_coarsen_liquid(coarsen):
     """One adaptation with a merge distance inside the drop: the gas merges
     either way, the liquid's interior only with resolution.coarsen_liquid."""
-    from mpi4py import MPI
-
-    from parsph.case import build_case
-    from parsph.decomposition import Slabs
-    from parsph.simulation import Simulation
-
-    from ..helpers import ADAPTIVE_DROP
-    case = build_case({**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"],
+    from ..helpers import ADAPTIVE_DROP, make_sim
+    _, sim = make_sim({**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"],
                                                        "coarsen_liquid": coarsen}})
-    sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
     r, p = sim.refinement, sim.parts
     r.split_within, r.merge_beyond = 0.0, 0.06   # no splits; merge 0.06 from the interface
     _, n_merged = r.adapt(sim.slabs, p)
@@ -155,15 +148,8 @@ def test_a_relaxation_evaluation_keeps_the_surface_tension_of_the_last_full_one(
     """Pipeline.compute(relax=True) on the list of the last full evaluation: the
     density anew, and at unchanged positions the accelerations of a full
     evaluation to round-off (the surface tension kept, not recomputed)."""
-    from mpi4py import MPI
-
-    from parsph.case import build_case
-    from parsph.decomposition import Slabs
-    from parsph.simulation import Simulation
-
-    from ..helpers import ADAPTIVE_DROP
-    case = build_case(ADAPTIVE_DROP)
-    sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+    from ..helpers import ADAPTIVE_DROP, make_sim
+    _, sim = make_sim(ADAPTIVE_DROP)
     sim.forces()
     s, p, n = sim.slabs, sim.parts, sim.parts.n_owned
     full = p.acc[:n].copy()
