@@ -10,6 +10,7 @@ import sys
 
 import pytest
 
+from parsph.case import Case, load_case
 from parsph.scenes.rayleigh_plateau.linear_growth import fit_growth, fit_misfit, growth_history, theory_for
 
 from ..conftest import CASES
@@ -22,12 +23,10 @@ def test_small_amplitude_column_grows_at_the_linear_rate(tmp_path):
     cmd = ["mpirun", "--oversubscribe", "-n", "2", sys.executable, "-m", "parsph",
            os.path.join(CASES, "rp3d_linear.yaml"), "--set", f"output.dir={out}"]
     subprocess.run(cmd, check=True, env=MPI_ENV, timeout=3600)
-    import yaml
-    case = yaml.safe_load(open(out / "case.yaml"))
-    assert case["derived"]["background_pressure_acts"] == "transport"
+    case = Case.from_run_dir(str(out))                  # theory_for reads a Case
+    assert case.derived.background_pressure_acts == "transport"
     # the interface term the 3D cases ship: the goal holds for whatever epsilon ships
-    shipped = yaml.safe_load(open(os.path.join(CASES, "rp3d_L32.yaml")))["flow"]["epsilon"]
-    assert case["flow"]["epsilon"] == shipped
+    assert case.flow["epsilon"] == load_case(os.path.join(CASES, "rp3d_L32.yaml")).flow["epsilon"]
     t, amp = growth_history(str(out))
     sel = (t >= 0.6 - 1e-9) & (t <= 3.0 + 1e-9)
     w, c = fit_growth(t[sel], amp[sel])
