@@ -18,6 +18,7 @@ CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64, "acc_tv": np.flo
 # what a new ghost copies from its owner (the halo exchange at a rebuild)
 GHOST = ("x", "v", "phase", "level", "id")
 # fields recomputed every step by the stages
+# (moving: the particles a relaxation moves, for its evaluations between builds)
 # (volume = 1/theta, inv_theta2 = 1/theta^2 and p_over_theta2 = p/theta^2: per-particle factors of
 # eqs. 2.9, 2.10, 2.16-2.18, 2.20, so that pair loops multiply instead of divide)
 STAGE = {"theta": np.float64, "volume": np.float64, "rho": np.float64, "p": np.float64,
@@ -25,7 +26,7 @@ STAGE = {"theta": np.float64, "volume": np.float64, "rho": np.float64, "p": np.f
          "p_over_theta2": np.float64, "n_liquid": np.int32, "ghost_nb": np.bool_, "band": np.bool_,
          "color": np.float64,
          "normal": np.float64, "nhat": np.float64, "mask": np.bool_, "kappa": np.float64,
-         "acc_st": np.float64}
+         "acc_st": np.float64, "moving": np.bool_}
 VECTOR = {"x", "v", "acc", "acc_tv", "normal", "nhat", "acc_st", "x_build"}
 DTYPES = {**CARRIED, **STAGE}
 

@@ -17,6 +17,7 @@ from .adaptive import InterfaceRefinement
 from .health import Health
 from .integrator import TimeStep, choose, drift, drift_transport, kick, max_norm, two_largest_displacements
 from .kernels.cells import build_neighbour_list, build_neighbour_list_multires
+from .kernels.multires import beside_flagged
 from .particles import Particles
 from .scenes import build_particles, scene_module
 from .stages import Pipeline
@@ -63,6 +64,9 @@ class Simulation:
         self.timers = {"neighbours": 0.0, "stages": 0.0, "halo": 0.0, "update": 0.0}
         self.force_rebuild = False
         self.relax_new = None          # ids of a refinement's new particles, until they relax
+        # a new-particle relaxation's evaluations between builds compute only what
+        # its moves change (False: every row, the same bits; the tests compare)
+        self.relax_subset = True
         self.relax_evaluations = 0 if state is None else int(state.get("relax_evaluations", 0))
         self.n_out = 0
         self.health = Health(case, state)      # the per-step checks (health.py)
@@ -104,15 +108,19 @@ class Simulation:
         self.health.dt0 = None
         return out
 
-    def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50, keep_csf=False):
+    def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50, keep_csf=False,
+               subset=False):
         """Damped dynamics at zero velocity for the owned particles ``moving()``
-        (a mask, asked again each iteration: a build reorders) until their global
+        (a mask of the list, asked again after a build: it reorders) until their global
         largest density error is below ``tol`` (default a tenth of
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
         or ``max_iterations`` are done; the velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
         ``keep_csf``: between builds the evaluations keep the surface tension of
-        the last full one (``Pipeline.compute(relax=True)``).
+        the last full one (``Pipeline.compute(relax=True)``). ``subset``: the time
+        step from the moving particles alone, and between builds (with
+        ``relax_subset``) the evaluations compute only what their moves change
+        (``Pipeline.compute(moving=...)``), to the bits of full evaluations.
         Returns (iterations, error before, error after)."""
         p, d = self.parts, self.case.derived
         tol = 0.1 * d.density_error_target if tol is None else tol
@@ -122,11 +130,13 @@ class Simulation:
         w, built = np.zeros_like(p.x[:n]), self.n_builds
         errors = []
         best, stalled = math.inf, 0
+        band, asked = None, -1
         for it in range(max_iterations + 1):
             if it:
-                self.forces(relax=keep_csf)
+                self.forces(relax=keep_csf, moving=band if subset and self.relax_subset else None)
             n = p.n_owned
-            band = moving()
+            if band is None or self.n_builds != asked:     # the same list, the same mask
+                band, asked = moving(), self.n_builds
             err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
             errors.append(self.slabs.max([float(err[band].max()) if band.any() else 0.0])[0])
             if errors[-1] < tol or it == max_iterations:
@@ -135,7 +145,7 @@ class Simulation:
             best, stalled = (errors[-1], 0) if errors[-1] < best else (best, stalled + 1)
             if stalled >= stall:
                 break
-            dt, _ = self.global_dt(check=False)
+            dt, _ = self.global_dt(check=False, rows=band if subset else None)
             if self.n_builds != built:      # a new list reorders: the relaxation velocity restarts
                 w, built = np.zeros_like(p.x[:n]), self.n_builds
             w[band] = damping * w[band] + dt * p.acc[:n][band]
@@ -160,9 +170,9 @@ class Simulation:
         """Owned particles whose id is in ``ids`` (sorted) or that have one in their list."""
         off, idx = self.nbr
         p, n = self.parts, self.parts.n_owned
-        hit = np.isin(p.id, ids)
-        near = np.add.reduceat(hit[idx].astype(np.int64), off[:-1]) > 0 if n else np.zeros(0, bool)
-        return hit[:n] | near
+        near = np.empty(n, np.bool_)
+        beside_flagged(np.isin(p.id, ids), n, off, idx, near)
+        return near
 
     def _by_id(self, ids, values, want):
         """values[k] of the particle ids[k], for the ids in ``want``, across ranks."""
@@ -198,7 +208,11 @@ class Simulation:
         off = self.nbr[0]
         return np.diff(off) if len(off) == self.parts.n_owned + 1 else None
 
-    def forces(self, relax=False):
+    def forces(self, relax=False, moving=None):
+        """Stages 1-5 at the current positions, after a neighbour build where the
+        travel makes one due (and the refinement's splits and merges at it) or a
+        refresh of the ghosts; ``relax`` and ``moving`` as in
+        :meth:`parsph.stages.Pipeline.compute` (ignored after a build)."""
         s, p = self.slabs, self.parts
         due = self.travel >= self.skin
         # a restart whose first step is a build step anyway builds as the uninterrupted run does
@@ -254,7 +268,8 @@ class Simulation:
         nbr = self.nbr
         t2 = time.perf_counter()
         self.pipeline.compute(p, nbr, (length, periodic), refresh=lambda names: s.refresh(p, names),
-                              reduce_sum=s.exact_sum, relax=relax)
+                              reduce_sum=s.exact_sum, relax=relax,
+                              moving=None if rebuild else moving)
         t3 = time.perf_counter()
         self.timers["halo"] = s.comm_seconds
         self.timers["neighbours"] += t2 - t1
@@ -280,7 +295,7 @@ class Simulation:
         dt0 = self.health.dt0
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target,
-                                      keep_csf=True)
+                                      keep_csf=True, subset=True)
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
         self.forces()
@@ -301,14 +316,16 @@ class Simulation:
         """Pairs within the kernel support 2h at the last force evaluation (owned rows)."""
         return self.pipeline.support_pairs()
 
-    def global_dt(self, check=True):
+    def global_dt(self, check=True, rows=None):
         """(dt, binding limit) from one global reduction that also checks the
         state of this step (:meth:`parsph.health.Health.check_step`). ``check=False`` right after a
         restart, whose state was checked before it was written and whose
-        densities are not yet computed."""
+        densities are not yet computed, and in a relaxation; ``rows`` (an owned
+        mask): the limits of those particles only (a relaxation's moving ones)."""
         p, n, d = self.parts, self.parts.n_owned, self.case.derived
-        red = self.slabs.min(self.steps.local_state(p.x[:n], p.v[:n], p.acc[:n], p.rho[:n],
-                                                    p.phase[:n], self.pipeline.rho0, d.L))
+        sel = slice(0, n) if rows is None else np.flatnonzero(rows)
+        red = self.slabs.min(self.steps.local_state(p.x[sel], p.v[sel], p.acc[sel], p.rho[sel],
+                                                    p.phase[sel], self.pipeline.rho0, d.L))
         self.limits = red[:4]
         dt, limit = choose(self.limits)
         if self.health.dt0 is None:

@@ -144,7 +144,7 @@ class Pipeline:
             return self.mass_levels[phase, level]
         return self.mass[phase]
 
-    def _compute_multires(self, parts, nbr, box, refresh, reduce_sum, relax=False):
+    def _compute_multires(self, parts, nbr, box, refresh, reduce_sum, relax=False, moving=None):
         off, idx = nbr
         length, periodic = box
         n = parts.n_owned
@@ -152,7 +152,8 @@ class Pipeline:
         # a relaxation's evaluation on the list of an earlier (full) one: the density and
         # the pair forces anew, that evaluation's surface tension (acc_st, its rows this
         # list's) and net-force correction added again
-        keep_csf = relax and not new_list and self.surface_tension
+        between = relax and not new_list
+        keep_csf = between and self.surface_tension
         if new_list:
             self._list = idx
             self._stale = True
@@ -160,7 +161,11 @@ class Pipeline:
         if new_list:                    # once per build
             self._state = multires.ListState(h, parts.phase, n, off, idx)
         ls = self._state
-        self._density_mr(parts.x, h, m, parts.phase, ls.mixed, n, off, idx, ls.longest, length,
+        if between and moving is not None:
+            dens_rows, acc_rows = self._relaxation_rows(parts, off, idx, moving, refresh)
+        else:
+            dens_rows = acc_rows = ls.rows
+        self._density_mr(parts.x, h, m, parts.phase, ls.mixed, dens_rows, off, idx, ls.longest, length,
                          periodic, self.rho0, self.b_coeff, self.gamma, self.p_back, parts.theta,
                          parts.volume, parts.rho, parts.p, parts.inv_theta2, parts.p_over_theta2,
                          ls.support_nbr, ls.n_support_nbr)
@@ -176,16 +181,39 @@ class Pipeline:
         else:
             refresh(["inv_theta2", "p_over_theta2"])
         self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
-                       ls.n_liquid, ls.mixed, n, *sup, ls.longest, length, periodic, 0.01, self.mu_ab,
-                       self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc, parts.acc_tv)
+                       ls.n_liquid, ls.mixed, acc_rows, *sup, ls.longest, length, periodic, 0.01,
+                       self.mu_ab, self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc,
+                       parts.acc_tv)
         if keep_csf:
-            parts.acc[:n] += parts.acc_st[:n]           # 0 on the unmasked rows, as _csf_mr adds
-            if self.net_csf_acc is not None:
-                subtract_uniform(parts.acc, n, self.net_csf_acc)
+            if acc_rows is ls.rows:
+                parts.acc[:n] += parts.acc_st[:n]           # 0 on the unmasked rows, as _csf_mr adds
+                if self.net_csf_acc is not None:
+                    subtract_uniform(parts.acc, n, self.net_csf_acc)
+            else:
+                parts.acc[acc_rows] += parts.acc_st[acc_rows]
+                if self.net_csf_acc is not None:
+                    parts.acc[acc_rows] -= self.net_csf_acc
         elif self.surface_tension:
             self._csf_mr(parts.x, h, parts.rho, parts.volume, parts.normal, parts.nhat, parts.mask, n,
                          *sup, length, periodic, self.sigma, parts.kappa, parts.acc_st, parts.acc)
             self._remove_net_csf_force(parts, reduce_sum)
+
+    @staticmethod
+    def _relaxation_rows(parts, off, idx, moving, refresh):
+        """The owned rows a relaxation's evaluation between builds computes, for the
+        owned mask ``moving`` of the particles it moves: the densities of every
+        particle with a moving one in its list or moving itself (nothing else
+        has a neighbour that moved: the list holds every pair within the support
+        until the next build), the forces of the moving ones (nothing else
+        moves). The ghosts' flags come from their owners, whose lists say
+        whether they move."""
+        n = parts.n_owned
+        flag = parts.moving
+        flag[:n] = moving
+        refresh(["moving"])
+        near = np.empty(n, np.bool_)
+        multires.beside_flagged(flag, n, off, idx, near)
+        return np.flatnonzero(near).astype(np.int64), np.flatnonzero(moving).astype(np.int64)
 
     def describe(self):
         """The stages and terms that run, for the log."""
@@ -211,7 +239,7 @@ class Pipeline:
             stages.append(f"two sizes (h and {self.coarse_factor} h; kernels/multires.py)")
         return "; ".join(stages)
 
-    def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None, relax=False):
+    def compute(self, parts, nbr, box, refresh=_no_refresh, reduce_sum=None, relax=False, moving=None):
         """Run stages 1-5 on the owned particles of ``parts``.
 
         Parameters
@@ -226,9 +254,14 @@ class Pipeline:
             Two sizes, an evaluation of the relaxation of new particles: on the
             list of the last full evaluation, stages 2-3 and the CSF are skipped and
             the surface-tension acceleration of that evaluation is added again.
+        moving : bool array (n_owned,) or None
+            With ``relax`` on the list of the last full evaluation, the particles
+            the relaxation moves: only their forces and the densities their moves
+            change are computed, to the bits of an evaluation of every row; the
+            other rows keep the last evaluation's values.
         """
         if self.multires:
-            self._compute_multires(parts, nbr, box, refresh, reduce_sum, relax)
+            self._compute_multires(parts, nbr, box, refresh, reduce_sum, relax, moving)
             return
         off, idx = nbr
         length, periodic = box

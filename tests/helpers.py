@@ -53,13 +53,14 @@ def _totals(sim):
             "fine_equivalent": [int(s.total(c)) for c in fine_eq], "ids": np.sort(ids)}
 
 
-def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20):
+def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20, relax_subset=True):
     """(totals at the start, totals at the end, the Simulation) of ADAPTIVE_DROP run
     ``narrow_steps`` with the split/merge distances of fine_radius 0.17, then
     ``wide_steps`` with those of a band wider than the start's, adapting at
-    every neighbour build."""
+    every neighbour build (``relax_subset``: Simulation.relax_subset)."""
     case = build_case(ADAPTIVE_DROP)
     sim = Simulation(case, Slabs(comm, case))
+    sim.relax_subset = relax_subset
     r, h = sim.refinement, case.derived.h
     r.every = 0.0                   # adapt at every build
     sim.forces()                    # the scene's velocities in the forces, as run() starts

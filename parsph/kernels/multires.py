@@ -17,6 +17,10 @@ vectorised sums; tests/unit/test_multires_kernels.py).
 Like pairloops, every loop is a gather: particle a in [0:n_owned] sums over its
 list (ghosts included), in list order, with no fastmath, and writes only its
 own entry. Lists come from :func:`parsph.kernels.cells.build_neighbour_list_multires`.
+Stage 1 and the accelerations take ``rows``, the owned rows to compute (every
+row: ``ListState.rows``; a relaxation's evaluation between builds, the rows its
+moves can change: :meth:`parsph.stages.Pipeline.compute`); a row's result does
+not depend on which other rows are computed.
 
 Fast paths that keep the bits. Each one drops only terms that are exact zeros
 or takes values that the general loop would compute to the same bits, so every
@@ -88,11 +92,25 @@ def multires_list_flags(h, phase, n_owned, offsets, nbr, n_liquid, ghost_nb, mix
         mixed[a] = mx
 
 
+@njit(parallel=True, cache=True)
+def beside_flagged(flag, n_owned, offsets, nbr, out):
+    """out[a] = flag[a] or any flag[b] in a's list, for the owned a (the rows a
+    relaxation's moves change: :meth:`parsph.stages.Pipeline.compute`)."""
+    for a in prange(n_owned):
+        hit = flag[a]
+        k = offsets[a]
+        while not hit and k < offsets[a + 1]:
+            hit = flag[nbr[k]]
+            k += 1
+        out[a] = hit
+
+
 class ListState:
     """The arrays of one two-size list that the loops share: the support list
     (``support_nbr``, ``n_support_nbr``, filled by stage 1) and the per-list flags
     of :func:`multires_list_flags` (``n_liquid``, ``ghost_nb``, ``mixed``), the
-    stage-2 ``band`` and the longest list (``longest``, the scratch rows' length).
+    stage-2 ``band``, every owned row (``rows``) and the longest list (``longest``, the scratch
+    rows' length).
 
     ``general=True`` sets every flag to take the general path (tests: the fast
     paths keep the bits)."""
@@ -104,6 +122,7 @@ class ListState:
         self.ghost_nb = np.empty(n_owned, np.bool_)
         self.mixed = np.empty(n_owned, np.bool_)
         self.band = np.empty(n_owned, np.bool_)
+        self.rows = np.arange(n_owned, dtype=np.int64)      # every owned row
         self.longest = int(np.diff(offsets[:n_owned + 1]).max()) if n_owned else 0
         multires_list_flags(h, phase, n_owned, offsets, nbr, self.n_liquid, self.ghost_nb, self.mixed)
         if general:
@@ -115,7 +134,7 @@ class ListState:
 
     def nbytes(self):
         return sum(a.nbytes for a in (self.support_nbr, self.n_support_nbr, self.n_liquid,
-                                      self.ghost_nb, self.mixed, self.band))
+                                      self.ghost_nb, self.mixed, self.band, self.rows))
 
 
 @njit(inline="always", cache=True)
@@ -148,13 +167,15 @@ def make_density_multires(dim, pair_density=False):
     own = not pair_density
 
     @njit(parallel=True, cache=True)
-    def density_multires(x, h, mass, phase, mixed, n_owned, offsets, nbr, longest, length, periodic,
+    def density_multires(x, h, mass, phase, mixed, rows, offsets, nbr, longest, length, periodic,
                          rho0, b_coeff, gamma, p_back, theta, volume, rho, p, inv_theta2,
                          p_over_theta2, support_nbr, n_support_nbr):
         box = _image_box(length, periodic, dim3)
-        for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
+        n_rows = rows.shape[0]
+        for c in prange((n_rows + _CHUNK - 1) // _CHUNK):
             sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
-            for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
+            for q in range(c * _CHUNK, min(n_rows, (c + 1) * _CHUNK)):
+                a = rows[q]
                 ha = h[a]
                 inv_ha, c_a = _own_scales(ha, dim3)
                 s = 0.0
@@ -261,12 +282,14 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
 
     @njit(parallel=True, cache=True)
     def accelerations_multires(x, v, h, mass, inv_theta2, p_over_theta2, phase, n_liquid, mixed,
-                               n_owned, offsets, nbr, n_support_nbr, longest, length, periodic,
+                               rows, offsets, nbr, n_support_nbr, longest, length, periodic,
                                eta2_coef, mu_ab, epsilon, tv_coef, h_ref, w_dr_unit, acc, acc_tv):
         box = _image_box(length, periodic, dim3)
-        for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
+        n_rows = rows.shape[0]
+        for c in prange((n_rows + _CHUNK - 1) // _CHUNK):
             sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
-            for a in range(c * _CHUNK, min(n_owned, (c + 1) * _CHUNK)):
+            for q in range(c * _CHUNK, min(n_rows, (c + 1) * _CHUNK)):
+                a = rows[q]
                 ha = h[a]
                 ita2 = inv_theta2[a]
                 pta = p_over_theta2[a]

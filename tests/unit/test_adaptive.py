@@ -163,3 +163,18 @@ def test_a_relaxation_evaluation_keeps_the_surface_tension_of_the_last_full_one(
     assert np.array_equal(p.rho[:n], rho)
     assert (p.color[:n] == -1.0).all()
     assert np.abs(p.acc[:n] - full).max() <= 1e-12 * np.abs(full).max()
+
+
+def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_the_bit():
+    """Between builds a new-particle relaxation's evaluations compute the forces of
+    the moving particles and the densities beside them only (Simulation.relax_subset,
+    Pipeline.compute(moving=...)): the moving drop's run, splits and merges and
+    their relaxations included, ends with the bits of the run whose relaxation
+    evaluates every particle."""
+    runs = [adaptive_drop(relax_subset=on)[2] for on in (True, False)]
+    a, b = (r.parts for r in runs)
+    n = a.n_owned
+    assert runs[0].relax_evaluations == runs[1].relax_evaluations > 100
+    assert n == b.n_owned
+    for name in ("id", "x", "v", "rho", "acc", "acc_tv"):
+        assert np.array_equal(getattr(a, name)[:n], getattr(b, name)[:n]), name

@@ -76,7 +76,7 @@ def _density(dim, x, h, mass, phase, nbr, length, periodic, rho0=(1.0, 1.0), b=(
     f = _fields(n, dim)
     ls = f["state"] = ListState(h, phase, n, nbr[0], nbr[1], general=general)
     make_density_multires(dim, pair_density)(
-        x, h, mass, phase, ls.mixed, n, nbr[0], nbr[1], ls.longest, length, periodic,
+        x, h, mass, phase, ls.mixed, ls.rows, nbr[0], nbr[1], ls.longest, length, periodic,
         np.array(rho0), np.array(b), np.array(gamma), 0.0, f["theta"], f["volume"], f["rho"], f["p"],
         f["inv_theta2"], f["p_over_theta2"], ls.support_nbr, ls.n_support_nbr)
     return f
@@ -92,7 +92,7 @@ def _accelerations(dim, x, v, h, mass, f, phase, nbr, length, periodic, viscous=
     w_dr_unit = unit_kernel(1.0 / H_OVER_DR) if w_dr_unit is None else w_dr_unit
     ls = f["state"]
     make_accelerations_multires(dim, viscous, interface, transport)(
-        x, v, h, mass, f["inv_theta2"], f["p_over_theta2"], phase, ls.n_liquid, ls.mixed, n, nbr[0],
+        x, v, h, mass, f["inv_theta2"], f["p_over_theta2"], phase, ls.n_liquid, ls.mixed, ls.rows, nbr[0],
         ls.support_nbr, ls.n_support_nbr, ls.longest, length, periodic, 0.01, mu_ab, epsilon, tv_coef,
         h_ref, w_dr_unit, acc, acc_tv)
     return acc, acc_tv
