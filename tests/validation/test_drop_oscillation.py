@@ -21,6 +21,10 @@ from ..conftest import CASES
 from ..helpers import make_sim
 
 OVERRIDES = ["drop.mode=2", "drop.amplitude=0.05", "flow.mu_l=0.02", "time.end=3.0"]
+# the frequency converges from below with the drop's resolution (docs/validation.md,
+# "Lamb's mode 2"): the shipped L/h 32 (R = 6.4 h) just misses, L/h 48 (R = 9.6 h) holds
+SHORT_AT_32 = pytest.mark.xfail(strict=False, reason="-2.07 % at the shipped L/h 32 (p_b 775; "
+                                "p_b = 0: -3.18 %); -1.76 % at L/h 48 (docs/validation.md)")
 
 
 def _frequency(case):
@@ -43,12 +47,13 @@ def _frequency(case):
     return math.pi / np.diff(crossings).mean(), len(crossings)
 
 
-# a known shortfall, about 2 minutes: make test-slow runs it
+# about 2 and 10 minutes: make test-slow runs them
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="not met at the transport-velocity defaults: -2.07 % "
-                   "(p_b 775; p_b = 0: -3.18 %); it held with p_b in eq. 2.12 (docs/validation.md)")
-def test_mode_2_frequency_within_2_percent_of_lamb():
-    case = load_case(os.path.join(CASES, "drop2d.yaml"), OVERRIDES)
+@pytest.mark.parametrize("l_over_h", [pytest.param(32, marks=SHORT_AT_32), 48])
+def test_mode_2_frequency_within_2_percent_of_lamb(l_over_h):
+    """At the transport-velocity defaults (p_b from the mode's surface speed):
+    within 2 % of Lamb's frequency."""
+    case = load_case(os.path.join(CASES, "drop2d.yaml"), OVERRIDES + [f"resolution.L_over_h={l_over_h}"])
     d, R = case.derived, case.params["radius"]
     omega, n_cross = _frequency(case)
     omega_n = math.sqrt(6 * d.sigma / ((d.rho_l + d.rho_g) * R ** 3))
