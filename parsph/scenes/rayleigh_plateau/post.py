@@ -233,8 +233,9 @@ def headline(summary):
     if scale.get("breakup_resolved") is False:
         how = []
         if scale.get("breakup_after_plus") is not None:
-            how.append(f"the pinch took {scale['breakup_after_plus']:.2f} t+ after it, "
-                       f"a continuum thread {scale['continuum_remainder_plus']:.2f}")
+            how.append(f"the colour broke {scale['breakup_after_plus']:.2f} t+ after the "
+                       f"ligament reached dr, where a continuum thread of radius dr pinches in "
+                       f"{scale['continuum_remainder_plus']:.2f}")
         else:
             how.append("the thread stayed unbroken at that scale longer than a continuum "
                        f"thread takes to pinch ({scale['continuum_remainder_plus']:.2f} t+)")
