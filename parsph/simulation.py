@@ -137,8 +137,8 @@ class Simulation:
             n = p.n_owned
             if band is None or self.n_builds != asked:     # the same list, the same mask
                 band, asked = moving(), self.n_builds
-            err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
-            errors.append(self.slabs.max([float(err[band].max()) if band.any() else 0.0])[0])
+            err = np.abs(p.rho[:n][band] / self.pipeline.rho0[p.phase[:n][band]] - 1.0)
+            errors.append(self.slabs.max([float(err.max()) if len(err) else 0.0])[0])
             if errors[-1] < tol or it == max_iterations:
                 break
             # stop where it no longer falls

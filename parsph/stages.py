@@ -128,6 +128,7 @@ class Pipeline:
                                                               self.transport, tv_at_boundary=True)
         self._h = self._m = None
         self._state = None              # multires.ListState of the current list
+        self._relax_rows = None         # (list, moving mask, density rows, force rows)
 
     def sizes(self, parts):
         """(h, mass) of every particle (owned and ghosts) of a two-size run, from
@@ -184,36 +185,37 @@ class Pipeline:
                        ls.n_liquid, ls.mixed, acc_rows, *sup, ls.longest, length, periodic, 0.01,
                        self.mu_ab, self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc,
                        parts.acc_tv)
-        if keep_csf:
-            if acc_rows is ls.rows:
-                parts.acc[:n] += parts.acc_st[:n]           # 0 on the unmasked rows, as _csf_mr adds
-                if self.net_csf_acc is not None:
-                    subtract_uniform(parts.acc, n, self.net_csf_acc)
-            else:
-                parts.acc[acc_rows] += parts.acc_st[acc_rows]
-                if self.net_csf_acc is not None:
-                    parts.acc[acc_rows] -= self.net_csf_acc
+        if keep_csf:                # acc_st is 0 on the unmasked rows, as _csf_mr adds
+            parts.acc[acc_rows] += parts.acc_st[acc_rows]
+            if self.net_csf_acc is not None:
+                parts.acc[acc_rows] -= self.net_csf_acc
         elif self.surface_tension:
             self._csf_mr(parts.x, h, parts.rho, parts.volume, parts.normal, parts.nhat, parts.mask, n,
                          *sup, length, periodic, self.sigma, parts.kappa, parts.acc_st, parts.acc)
             self._remove_net_csf_force(parts, reduce_sum)
 
-    @staticmethod
-    def _relaxation_rows(parts, off, idx, moving, refresh):
+    def _relaxation_rows(self, parts, off, idx, moving, refresh):
         """The owned rows a relaxation's evaluation between builds computes, for the
         owned mask ``moving`` of the particles it moves: the densities of every
         particle with a moving one in its list or moving itself (nothing else
         has a neighbour that moved: the list holds every pair within the support
         until the next build), the forces of the moving ones (nothing else
         moves). The ghosts' flags come from their owners, whose lists say
-        whether they move."""
+        whether they move. Kept while the list and the mask (the same array:
+        the relaxation asks for it again only after a build, on every rank at
+        once) are, so the flags' halo exchange runs once per list."""
+        cached = self._relax_rows
+        if cached is not None and cached[0] is idx and cached[1] is moving:
+            return cached[2], cached[3]
         n = parts.n_owned
         flag = parts.moving
         flag[:n] = moving
         refresh(["moving"])
         near = np.empty(n, np.bool_)
         multires.beside_flagged(flag, n, off, idx, near)
-        return np.flatnonzero(near).astype(np.int64), np.flatnonzero(moving).astype(np.int64)
+        self._relax_rows = (idx, moving, np.flatnonzero(near).astype(np.int64),
+                            np.flatnonzero(moving).astype(np.int64))
+        return self._relax_rows[2], self._relax_rows[3]
 
     def describe(self):
         """The stages and terms that run, for the log."""
