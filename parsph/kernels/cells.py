@@ -546,41 +546,40 @@ def _within_pair_reach(x, a, b, ha, hb, length, periodic, skin, gather):
 
 
 @njit(parallel=True, cache=True)
-def _reach_filter(x, h, n_owned, offsets, nbr, length, periodic, skin, gather, count, out_off,
-                  out_nbr):
-    """Keep candidates b of a with |r_ab| < reach_ab + skin. Pass 1 (``count``)
-    writes the kept counts into out_off[a + 1]; pass 2 writes the kept indices."""
+def _reach_filter(x, h, n_owned, offsets, nbr, length, periodic, skin, gather, kept, out):
+    """Keep candidates b of a with |r_ab| < reach_ab + skin, in one pass: the kept
+    indices of a go to out[offsets[a]:] (its candidates' own place, so no count
+    pass comes first) and their number to kept[a]; :func:`_compact` packs them."""
     for a in prange(n_owned):
         ha = h[a]
-        j = 0 if count else out_off[a]
+        j = offsets[a]
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
             if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, gather):
-                if not count:
-                    out_nbr[j] = b
+                out[j] = b
                 j += 1
-        if count:
-            out_off[a + 1] = j
+        kept[a] = j - offsets[a]
 
 
 @njit(parallel=True, cache=True)
 def _reach_filter_split(x, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length,
-                        periodic, skin, count, out_off, out_nbr):
+                        periodic, skin, start, kept, out):
     """:func:`_reach_filter` over two candidate lists: a particle of the smallest
     size (``row_b`` -1) takes its candidates from list A, a larger one those of
     A of the smallest size merged in key order with its row of list B (the
     larger particles among themselves, ``nbr_b`` already local indices). The
-    kept candidates and their order are those of one list at the largest reach."""
+    kept candidates and their order are those of one list at the largest reach;
+    they go to out[start[a]:] (room for all of a's candidates), their number
+    to kept[a]."""
     for a in prange(n_owned):
         ha = h[a]
-        j = 0 if count else out_off[a]
+        j = start[a]
         rb = row_b[a]
         if rb < 0:
             for k in range(off_a[a], off_a[a + 1]):
                 b = nbr_a[k]
                 if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, False):
-                    if not count:
-                        out_nbr[j] = b
+                    out[j] = b
                     j += 1
         else:
             i, i1 = off_a[a], off_a[a + 1]
@@ -598,11 +597,27 @@ def _reach_filter_split(x, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b,
                     b = nbr_b[q]
                     q += 1
                 if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, False):
-                    if not count:
-                        out_nbr[j] = b
+                    out[j] = b
                     j += 1
-        if count:
-            out_off[a + 1] = j
+        kept[a] = j - start[a]
+
+
+@njit(parallel=True, cache=True)
+def _compact(scratch, start, offsets, nbr):
+    """nbr[offsets[a]:offsets[a + 1]] = the kept run of a at scratch[start[a]:]."""
+    for a in prange(len(offsets) - 1):
+        s = start[a]
+        for k in range(offsets[a], offsets[a + 1]):
+            nbr[k] = scratch[s + k - offsets[a]]
+
+
+def _packed(kept, start, scratch):
+    """The CSR list of the filters' kept runs (``kept`` per row at ``start``)."""
+    offsets = np.zeros(len(kept) + 1, np.int64)
+    np.cumsum(kept, out=offsets[1:])
+    nbr = np.empty(offsets[-1], np.int32)
+    _compact(scratch, start, offsets, nbr)
+    return offsets, nbr
 
 
 def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
@@ -623,14 +638,16 @@ def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
     nbr_b = large[nbr_b].astype(np.int32)
     row_b = np.full(n_owned, -1, np.int64)
     row_b[large[:n_own_b]] = np.arange(n_own_b)
-    offsets = np.zeros(n_owned + 1, np.int64)
-    args = (xs, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length, periodic,
-            float(skin))
-    _reach_filter_split(*args, True, offsets, np.empty(0, np.int32))
-    np.cumsum(offsets[1:], out=offsets[1:])
-    nbr = np.empty(offsets[-1], np.int32)
-    _reach_filter_split(*args, False, offsets, nbr)
-    return offsets, nbr
+    # room per row for all its candidates: A's, and B's for a larger particle
+    room = np.diff(off_a)
+    room[large[:n_own_b]] += np.diff(off_b)
+    start = np.zeros(n_owned, np.int64)
+    np.cumsum(room[:-1], out=start[1:])
+    scratch = np.empty(int(room.sum()), np.int32)
+    kept = np.empty(n_owned, np.int64)
+    _reach_filter_split(xs, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length,
+                        periodic, float(skin), start, kept, scratch)
+    return _packed(kept, start, scratch)
 
 
 def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None, skin=0.0,
@@ -658,14 +675,9 @@ def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None,
     # separation round differently, and the filter decides
     support = (2.0 * float(h.max()) + skin) * (1.0 + 1e-9)
     off, cand = build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=ids)
-    offsets = np.zeros(n_owned + 1, np.int64)
     xs = np.ascontiguousarray(x, np.float64)
-    gather = reach == "gather"
-    empty = np.empty(0, np.int32)
-    _reach_filter(xs, h, n_owned, off, cand, length, periodic, float(skin), gather, True, offsets,
-                  empty)
-    np.cumsum(offsets[1:], out=offsets[1:])
-    nbr = np.empty(offsets[-1], np.int32)
-    _reach_filter(xs, h, n_owned, off, cand, length, periodic, float(skin), gather, False, offsets,
-                  nbr)
-    return offsets, nbr
+    kept = np.empty(n_owned, np.int64)
+    scratch = np.empty(len(cand), np.int32)
+    _reach_filter(xs, h, n_owned, off, cand, length, periodic, float(skin), reach == "gather", kept,
+                  scratch)
+    return _packed(kept, off[:-1], scratch)
