@@ -28,8 +28,8 @@ demo: setup
 
 test: setup-test
 	$(PY) -m pytest -q tests/unit tests/integration tests/validation -m "not slow"
-	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
-	$(MPIRUN) -n 3 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi -m "not slow"
+	$(MPIRUN) -n 3 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi -m "not slow"
 
 check: setup
 	.venv/bin/ruff check .
@@ -57,6 +57,7 @@ test-faults: setup
 
 test-slow: setup
 	$(PY) -m pytest -q tests/validation -m slow
+	$(MPIRUN) -n 2 $(PY) -m pytest -q -p no:cacheprovider --with-mpi tests/mpi -m slow
 
 bench: setup
 	$(PY) benchmarks/compile_time.py

@@ -40,6 +40,15 @@ ADAPTIVE_DROP = {"scene": "drop", "dim": 2,
                  "drop": {"radius": 0.2, "velocity": [20.0, 0.0]}}
 
 
+# The same in 3D at L/h 16 (the band 0.25 is the smallest the coarse support
+# allows): 20 steps narrowed to 0.1 (fine gas merges), then 10 widened (coarse
+# particles split), a neighbour build falling in each.
+ADAPTIVE_DROP_3D = {**ADAPTIVE_DROP, "dim": 3,
+                    "resolution": {**ADAPTIVE_DROP["resolution"], "L_over_h": 16, "h_over_dr": 1.5},
+                    "drop": {"radius": 0.2, "velocity": [20.0, 0.0, 0.0]}}
+ADAPTIVE_DROP_3D_RUN = {"raw": ADAPTIVE_DROP_3D, "narrow": 0.1, "narrow_steps": 20, "wide_steps": 10}
+
+
 def _totals(sim):
     p, n, s = sim.parts, sim.parts.n_owned, sim.slabs
     m = sim.pipeline.particle_mass(p.phase[:n], p.level[:n])
@@ -53,19 +62,21 @@ def _totals(sim):
             "fine_equivalent": [int(s.total(c)) for c in fine_eq], "ids": np.sort(ids)}
 
 
-def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20, relax_subset=True):
-    """(totals at the start, totals at the end, the Simulation) of ADAPTIVE_DROP run
-    ``narrow_steps`` with the split/merge distances of fine_radius 0.17, then
-    ``wide_steps`` with those of a band wider than the start's, adapting at
-    every neighbour build (``relax_subset``: Simulation.relax_subset)."""
-    case = build_case(ADAPTIVE_DROP)
+def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20, relax_subset=True,
+                  raw=None, narrow=0.17):
+    """(totals at the start, totals at the end, the Simulation) of ``raw`` (default
+    ADAPTIVE_DROP) run ``narrow_steps`` with the split/merge distances of
+    fine_radius ``narrow``, then ``wide_steps`` with those of a band wider than
+    the start's, adapting at every neighbour build (``relax_subset``:
+    Simulation.relax_subset)."""
+    case = build_case(ADAPTIVE_DROP if raw is None else raw)
     sim = Simulation(case, Slabs(comm, case))
     sim.relax_subset = relax_subset
     r, h = sim.refinement, case.derived.h
     r.every = 0.0                   # adapt at every build
     sim.forces()                    # the scene's velocities in the forces, as run() starts
     before = _totals(sim)
-    for split_within, merge_beyond, steps in ((0.17, 0.17 + r.dr_coarse, narrow_steps),
+    for split_within, merge_beyond, steps in ((narrow, narrow + r.dr_coarse, narrow_steps),
                                               (0.25 + 2 * h + r.dr_coarse, 1.0, wide_steps)):
         r.split_within, r.merge_beyond = split_within, merge_beyond
         for _ in range(steps):

@@ -17,7 +17,7 @@ from parsph.decomposition.balance import max_slabs
 from parsph.decomposition.slabs import Slabs
 from parsph.simulation import Simulation
 
-from ..helpers import ADAPTIVE_DROP, adaptive_drop
+from ..helpers import ADAPTIVE_DROP, ADAPTIVE_DROP_3D_RUN, adaptive_drop
 from ..helpers import fits as _fits
 
 CASE_2D = {"scene": "rayleigh_plateau", "dim": 2, "resolution": {"L_over_h": _fits(24), "h_over_dr": 2.0},
@@ -140,6 +140,42 @@ def test_refinement_following_the_interface_serial_equals_parallel():
                   == (r.n_split, r.n_merged, r.next_id),
                   "bitwise": all(np.array_equal(par[k], ser[k]) for k in ("id", "x", "v"))}
     result = comm.bcast(result, root=0)
+    assert result["changed"] and result["same"] and result["bitwise"]
+
+
+@pytest.mark.slow
+@pytest.mark.mpi(min_size=2)
+def test_refinement_following_the_interface_in_3d_keeps_its_totals_and_serial_equals_parallel():
+    """The 3D drop with the band following its interface (helpers.ADAPTIVE_DROP_3D:
+    merges of eight, then splits into eight): the fine-equivalent count of each
+    phase exact, mass and volume to 1e-14, momentum to 1e-12 of sum m |v|, and
+    the same particles, ids and bits on any rank count as on one."""
+    comm = MPI.COMM_WORLD
+    run = ADAPTIVE_DROP_3D_RUN
+    case = build_case(run["raw"])
+    if max_slabs(case.derived.L, 2 * case.derived.h_max + case.derived.skin) < comm.Get_size():
+        pytest.skip("the 3D two-size drop's halo (4.3 h) fits at most 3 ranks at L/h 16")
+    before, after, sim = adaptive_drop(comm, **run)
+    par = _gather_sorted(sim, comm)
+    r = sim.refinement
+    kept = {"count": after["fine_equivalent"] == before["fine_equivalent"],
+            "mass": abs(after["mass"] - before["mass"]) <= 1e-14 * before["mass"],
+            "volume": all(abs(after["volume"][ph] - before["volume"][ph])
+                          <= 1e-14 * before["volume"][ph] for ph in (0, 1)),
+            "momentum": float(np.abs(after["momentum"] - before["momentum"]).max()
+                              / before["momentum_scale"])}
+    result = None
+    if comm.Get_rank() == 0:
+        _, _, ser_sim = adaptive_drop(MPI.COMM_SELF, **run)
+        ser = _gather_sorted(ser_sim, MPI.COMM_SELF)
+        rs = ser_sim.refinement
+        print(f"3D, {comm.Get_size()} ranks vs 1: split {rs.n_split}, merged {rs.n_merged}, "
+              f"{len(ser['id'])} particles; momentum change {kept['momentum']:.2e} of sum m |v|")
+        result = {"changed": rs.n_split > 0 and rs.n_merged > 0,
+                  "same": (r.n_split, r.n_merged, r.next_id) == (rs.n_split, rs.n_merged, rs.next_id),
+                  "bitwise": all(np.array_equal(par[k], ser[k]) for k in ("id", "x", "v"))}
+    result = comm.bcast(result, root=0)
+    assert kept["count"] and kept["mass"] and kept["volume"] and kept["momentum"] <= 1e-12
     assert result["changed"] and result["same"] and result["bitwise"]
 
 
