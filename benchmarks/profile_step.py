@@ -25,7 +25,9 @@ from throughput import CASES, load
 import parsph.kernels.cells as cells
 import parsph.simulation as simulation
 
-STAGES = ("_density", "_colour", "_normals", "_accel", "_transfer", "_remove_net_csf_force")
+STAGES = ("_density", "_colour", "_normals", "_accel", "_transfer", "_remove_net_csf_force",
+          # the two-size loops (kernels/multires.py) and a relaxation's rows
+          "_density_mr", "_colour_mr", "_normals_mr", "_accel_mr", "_csf_mr", "_relaxation_rows")
 
 
 class Timers:
@@ -51,6 +53,12 @@ class Timers:
         sim.slabs.rebuild = self.wrap("rebuild (wrap, migrate, sort, ghosts)", sim.slabs.rebuild)
         sim.slabs.refresh = self.wrap("ghost refresh", sim.slabs.refresh)
         simulation.build_neighbour_list = self.wrap("neighbour list", simulation.build_neighbour_list)
+        simulation.build_neighbour_list_multires = self.wrap(
+            "neighbour list", simulation.build_neighbour_list_multires)
+        if sim.refinement is not None:
+            # splits, merges and the relaxation of the new particles (its force
+            # evaluations are counted in the stages as well)
+            sim._refine = self.wrap("  of which refinement (splits, merges, relaxation)", sim._refine)
         cells.bin_particles = self.wrap("  of which binning (serial)", cells.bin_particles)
         simulation.kick = self.wrap("kick+drift", simulation.kick)
         simulation.drift = self.wrap("kick+drift", simulation.drift)

@@ -216,16 +216,29 @@ def _r2(xs, t, xa, ya, za, sx, sy, sz, dim3):
     return r2
 
 
+@njit(inline="always", cache=True)
+def _pair_reach2(ha, hb, skin, h_small):
+    """The squared reach of a pair in a two-size list build: (h_a + h_b + skin)^2,
+    or -1 (no pair) where both are larger than ``h_small`` (those pairs come
+    from a build of the larger particles alone; ``h_small`` inf: none left out)."""
+    if ha > h_small and hb > h_small:
+        return -1.0
+    lim = ha + hb + skin
+    return lim * lim
+
+
 @njit(parallel=True, cache=True)
 def _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max,
-                counts):
+                h, pair_skin, h_small, counts):
     """For each owned particle, the number of candidates within reach in the
     (2 reach + 1)^dim cells around its own, into ``counts``. Threads take the
     ``active`` cells (those holding owned particles); the neighbour cells are
     found once per cell, not per particle; ``xs`` holds the positions in cell
-    order (contiguous reads in the inner loop)."""
+    order (contiguous reads in the inner loop). With sizes ``h`` (in the same
+    order; empty for one reach) the reach is the pair's, :func:`_pair_reach2`."""
     dim = xs.shape[1]
     dim3 = dim == 3
+    per_pair = h.shape[0] > 0
     nnc = (2 * reach + 1) ** dim
     for j in prange(active.shape[0]):
         c = active[j]
@@ -239,6 +252,7 @@ def _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, lengt
             xa = xs[s, 0]
             ya = xs[s, 1]
             za = xs[s, 2] if dim3 else 0.0
+            ha = h[s] if per_pair else 0.0
             cnt = 0
             for k in range(nnc):
                 cc = cells[k]
@@ -247,14 +261,19 @@ def _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, lengt
                 sx = shift[k, 0]
                 sy = shift[k, 1]
                 sz = shift[k, 2] if dim3 else 0.0
-                for t in range(start[cc], start[cc + 1]):
-                    cnt += np.int64(_r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max)
+                if per_pair:
+                    for t in range(start[cc], start[cc + 1]):
+                        lim2 = _pair_reach2(ha, h[t], pair_skin, h_small)
+                        cnt += np.int64(_r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < lim2)
+                else:
+                    for t in range(start[cc], start[cc + 1]):
+                        cnt += np.int64(_r2(xs, t, xa, ya, za, sx, sy, sz, dim3) < r2max)
             counts[a] = cnt
 
 
 @njit(parallel=True, cache=True)
 def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, length, r2max,
-               offsets, nbr):
+               h, pair_skin, h_small, offsets, nbr):
     """Write each owned particle's candidates at ``offsets`` in key order.
 
     Threads take columns of cells along the last axis (``columns``: the flat
@@ -268,10 +287,12 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
     order (by global id) makes every sum independent of the cell layout, the
     thread count and the rank count: serial and parallel runs agree bit for
     bit. The separation is :func:`_r2`'s, with the periodic shifts of
-    :func:`_neighbour_cells`, so the lists are those :func:`_count_pass` counts.
+    :func:`_neighbour_cells`, so the lists are those :func:`_count_pass` counts
+    (with sizes ``h``, in the order of ``xs``, to each pair's reach).
     """
     dim = xs.shape[1]
     dim3 = dim == 3
+    per_pair = h.shape[0] > 0
     side = 2 * reach + 1
     n_tr = side ** (dim - 1)            # transverse cells of one stencil layer
     nz = shape[dim - 1]
@@ -305,6 +326,7 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
         tmp = np.empty(layer_cap, np.int64)
         cand = np.empty((window_cap, 2 * dim))
         local = np.empty(window_cap, np.int32)
+        h_cand = np.empty(window_cap if per_pair else 0)
         row = np.empty(window_cap, np.int32)
         box_lo = np.empty(dim)
         box_hi = np.empty(dim)
@@ -382,6 +404,8 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
                     g = max(box_lo[d] - q, q - box_hi[d], 0.0)
                     gap2 += g * g
                 local[mc] = order[sl]
+                if per_pair:
+                    h_cand[mc] = h[sl]
                 mc += np.int64(gap2 < r2_box)
             for s in range(start[c], start[c + 1]):
                 a = order[s]
@@ -391,18 +415,30 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
                 ya = xs[s, 1]
                 za = xs[s, 2] if dim3 else 0.0
                 cnt = 0
-                for i in range(mc):
-                    # the arithmetic of _r2: (x_a - x_b) - shift, so the lists
-                    # stay symmetric in (a, b) bit for bit
-                    dx = (xa - cand[i, 0]) - cand[i, dim]
-                    dy = (ya - cand[i, 1]) - cand[i, dim + 1]
-                    r2 = dx * dx + dy * dy
-                    if dim3:
-                        dz = (za - cand[i, 2]) - cand[i, dim + 2]
-                        r2 += dz * dz
-                    # branch-free append into the scratch row
-                    row[cnt] = local[i]
-                    cnt += np.int64(r2 < r2max)
+                if per_pair:
+                    ha = h[s]
+                    for i in range(mc):
+                        dx = (xa - cand[i, 0]) - cand[i, dim]
+                        dy = (ya - cand[i, 1]) - cand[i, dim + 1]
+                        r2 = dx * dx + dy * dy
+                        if dim3:
+                            dz = (za - cand[i, 2]) - cand[i, dim + 2]
+                            r2 += dz * dz
+                        row[cnt] = local[i]
+                        cnt += np.int64(r2 < _pair_reach2(ha, h_cand[i], pair_skin, h_small))
+                else:
+                    for i in range(mc):
+                        # the arithmetic of _r2: (x_a - x_b) - shift, so the lists
+                        # stay symmetric in (a, b) bit for bit
+                        dx = (xa - cand[i, 0]) - cand[i, dim]
+                        dy = (ya - cand[i, 1]) - cand[i, dim + 1]
+                        r2 = dx * dx + dy * dy
+                        if dim3:
+                            dz = (za - cand[i, 2]) - cand[i, dim + 2]
+                            r2 += dz * dz
+                        # branch-free append into the scratch row
+                        row[cnt] = local[i]
+                        cnt += np.int64(r2 < r2max)
                 pos = offsets[a]
                 for q in range(cnt):
                     nbr[pos + q] = row[q]
@@ -462,12 +498,17 @@ def _keys(n, ids):
     return np.arange(n, dtype=np.int64) if ids is None else np.ascontiguousarray(ids, np.int64)
 
 
-def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
+def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None, h=None,
+                         pair_skin=0.0, h_small=np.inf):
     """Neighbour list (CSR) of owned particles: all b with |r_ab| < support.
 
     Self is included (r = 0): eq. 2.11 and 2.17 sum over b including a.
     Each particle's neighbours are ordered by ``ids`` (global ids; the local
     index when None).
+
+    With sizes ``h`` (one per row of ``x``), all b with |r_ab| < h_a + h_b +
+    ``pair_skin`` (each below ``support``), leaving out the pairs of two
+    particles larger than ``h_small`` (:func:`_split_pair_list`).
 
     Returns
     -------
@@ -500,12 +541,16 @@ def build_neighbour_list(x, n_owned, lo, length, periodic, support, ids=None):
     _sort_cells_by_key(start, order, key)
     xs = np.ascontiguousarray(x[order])
     ks = key[order]
-    _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max, counts)
+    # the sizes in cell order, beside the positions
+    h = np.empty(0) if h is None else np.ascontiguousarray(np.asarray(h, np.float64)[order])
+    sized = (h, float(pair_skin), float(h_small))
+    _count_pass(xs, n_owned, start, order, active, shape, periodic, reach, length, r2max, *sized,
+                counts)
     np.cumsum(counts, out=offsets[1:])
     nbr = np.empty(offsets[-1], np.int32)
     columns = np.unique(active - active % shape[-1])
     _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, length, r2max,
-               offsets, nbr)
+               *sized, offsets, nbr)
     return offsets, nbr
 
 
@@ -562,44 +607,22 @@ def _reach_filter(x, h, n_owned, offsets, nbr, length, periodic, skin, gather, k
 
 
 @njit(parallel=True, cache=True)
-def _reach_filter_split(x, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length,
-                        periodic, skin, start, kept, out):
-    """:func:`_reach_filter` over two candidate lists: a particle of the smallest
-    size (``row_b`` -1) takes its candidates from list A, a larger one those of
-    A of the smallest size merged in key order with its row of list B (the
-    larger particles among themselves, ``nbr_b`` already local indices). The
-    kept candidates and their order are those of one list at the largest reach;
-    they go to out[start[a]:] (room for all of a's candidates), their number
-    to kept[a]."""
+def _merge_by_key(key, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, offsets, nbr):
+    """Each row: A's row, merged in key order with ``row_b``'s row of B where
+    there is one (-1: none). Both are sorted by key and disjoint."""
     for a in prange(n_owned):
-        ha = h[a]
-        j = start[a]
+        j = offsets[a]
+        i, i1 = off_a[a], off_a[a + 1]
         rb = row_b[a]
-        if rb < 0:
-            for k in range(off_a[a], off_a[a + 1]):
-                b = nbr_a[k]
-                if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, False):
-                    out[j] = b
-                    j += 1
-        else:
-            i, i1 = off_a[a], off_a[a + 1]
-            q, q1 = off_b[rb], off_b[rb + 1]
-            while i < i1 or q < q1:
-                # the next small candidate of A (the larger ones come from B)
-                while i < i1 and h[nbr_a[i]] != h_small:
-                    i += 1
-                if i >= i1 and q >= q1:
-                    break
-                if q >= q1 or (i < i1 and key[nbr_a[i]] < key[nbr_b[q]]):
-                    b = nbr_a[i]
-                    i += 1
-                else:
-                    b = nbr_b[q]
-                    q += 1
-                if _within_pair_reach(x, a, b, ha, h[b], length, periodic, skin, False):
-                    out[j] = b
-                    j += 1
-        kept[a] = j - start[a]
+        q, q1 = (off_b[rb], off_b[rb + 1]) if rb >= 0 else (0, 0)
+        while i < i1 or q < q1:
+            if q >= q1 or (i < i1 and key[nbr_a[i]] < key[nbr_b[q]]):
+                nbr[j] = nbr_a[i]
+                i += 1
+            else:
+                nbr[j] = nbr_b[q]
+                q += 1
+            j += 1
 
 
 @njit(parallel=True, cache=True)
@@ -621,33 +644,34 @@ def _packed(kept, start, scratch):
 
 
 def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
-    """Lists to h_a + h_b + skin from two builds (``reach="pair"``): every particle at
-    h_min + h_max + skin (each pair with a particle of the smallest size is inside),
-    and the larger particles among themselves at 2 h_max + skin. With most
-    particles of the smallest size this is a fraction of one build at 2 h_max + skin
-    for all ((3/4)^D of the candidates with two sizes a factor 2 apart)."""
+    """Lists to h_a + h_b + skin from two builds (``reach="pair"``), each to the
+    pairs' own reach: every pair with a particle of the smallest size from cells
+    at h_min + h_max + skin, and the larger particles among themselves from
+    cells at 2 h_max + skin; a larger particle's two rows merged in id order.
+    With most particles of the smallest size this is a fraction of one build at
+    2 h_max + skin for all ((3/4)^D of the candidates with two sizes a factor 2
+    apart), and no candidate is looked at twice."""
     h_small, h_max = float(h.min()), float(h.max())
-    margin = 1.0 + 1e-9        # the builds' separations round unlike the filter's
+    margin = 1.0 + 1e-9        # the cells a hair above the largest reach
     off_a, nbr_a = build_neighbour_list(xs, n_owned, lo, length, periodic,
-                                        (h_small + h_max + skin) * margin, ids=ids)
+                                        (h_small + h_max + skin) * margin, ids=ids, h=h,
+                                        pair_skin=skin, h_small=h_small)
     key = _keys(len(xs), ids)
     large = np.flatnonzero(h > h_small)          # owned first: indices below n_owned
     n_own_b = int(np.searchsorted(large, n_owned))
     off_b, nbr_b = build_neighbour_list(np.ascontiguousarray(xs[large]), n_own_b, lo, length, periodic,
-                                        (2.0 * h_max + skin) * margin, ids=key[large])
+                                        (2.0 * h_max + skin) * margin, ids=key[large],
+                                        h=h[large], pair_skin=skin)
     nbr_b = large[nbr_b].astype(np.int32)
     row_b = np.full(n_owned, -1, np.int64)
     row_b[large[:n_own_b]] = np.arange(n_own_b)
-    # room per row for all its candidates: A's, and B's for a larger particle
-    room = np.diff(off_a)
-    room[large[:n_own_b]] += np.diff(off_b)
-    start = np.zeros(n_owned, np.int64)
-    np.cumsum(room[:-1], out=start[1:])
-    scratch = np.empty(int(room.sum()), np.int32)
-    kept = np.empty(n_owned, np.int64)
-    _reach_filter_split(xs, h, key, h_small, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, length,
-                        periodic, float(skin), start, kept, scratch)
-    return _packed(kept, start, scratch)
+    counts = np.diff(off_a)
+    counts[large[:n_own_b]] += np.diff(off_b)
+    offsets = np.zeros(n_owned + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    nbr = np.empty(offsets[-1], np.int32)
+    _merge_by_key(key, n_owned, off_a, nbr_a, row_b, off_b, nbr_b, offsets, nbr)
+    return offsets, nbr
 
 
 def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None, skin=0.0,
