@@ -245,6 +245,32 @@ def _particle_noise():
         sys.path.remove(scripts)
 
 
+def _script(name):
+    import importlib
+    import sys
+    scripts = os.path.join(os.path.dirname(__file__), "..", "..", "scripts")
+    sys.path.insert(0, scripts)
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.remove(scripts)
+
+
+def test_density_error_sources_measures_the_distance_across_the_periodic_face():
+    """scripts/density_error_sources.py's distance to the other phase: the
+    minimum image (a particle beside the face is near one across it), and the
+    same as a brute-force search over the 27 images, in chunks."""
+    nearest = _script("density_error_sources")._nearest
+    rng = np.random.default_rng(3)
+    a, b = rng.random((40, 3)), rng.random((5000, 3))
+    shifts = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)], float)
+    ref = np.sqrt(((a[:, None, None, :] - b[None, None, :, :] - shifts[None, :, None, :]) ** 2)
+                  .sum(-1)).min(axis=(1, 2))
+    assert np.allclose(nearest(a, b, 1.0), ref, rtol=0, atol=1e-14)
+    assert nearest(np.array([[0.01, 0.5, 0.5]]), np.array([[0.98, 0.5, 0.5]]), 1.0)[0] == \
+        pytest.approx(0.03)
+
+
 def test_particle_noise_tells_a_checkerboard_from_a_smooth_field():
     """scripts/particle_noise.py: a density checkerboard on a lattice is all
     particle-scale and anti-correlated with its neighbours; a long-wave field is
