@@ -217,6 +217,21 @@ def _r2(xs, t, xa, ya, za, sx, sy, sz, dim3):
 
 
 @njit(inline="always", cache=True)
+def _cand_r2(cand, i, xa, ya, za, dim3):
+    """:func:`_r2` for row i of a fill pass's candidates (positions, then their
+    periodic shifts): the same arithmetic, (x_a - x_b) - shift, so the lists
+    stay symmetric in (a, b) bit for bit."""
+    dim = 3 if dim3 else 2
+    dx = (xa - cand[i, 0]) - cand[i, dim]
+    dy = (ya - cand[i, 1]) - cand[i, dim + 1]
+    r2 = dx * dx + dy * dy
+    if dim3:
+        dz = (za - cand[i, 2]) - cand[i, dim + 2]
+        r2 += dz * dz
+    return r2
+
+
+@njit(inline="always", cache=True)
 def _pair_reach2(ha, hb, skin, h_small):
     """The squared reach of a pair in a two-size list build: (h_a + h_b + skin)^2,
     or -1 (no pair) where both are larger than ``h_small`` (those pairs come
@@ -415,28 +430,17 @@ def _fill_pass(xs, ks, n_owned, start, order, columns, shape, periodic, reach, l
                 ya = xs[s, 1]
                 za = xs[s, 2] if dim3 else 0.0
                 cnt = 0
+                # branch-free appends into the scratch row; the loop is chosen
+                # outside, so the one-reach build pays nothing for sizes
                 if per_pair:
                     ha = h[s]
                     for i in range(mc):
-                        dx = (xa - cand[i, 0]) - cand[i, dim]
-                        dy = (ya - cand[i, 1]) - cand[i, dim + 1]
-                        r2 = dx * dx + dy * dy
-                        if dim3:
-                            dz = (za - cand[i, 2]) - cand[i, dim + 2]
-                            r2 += dz * dz
+                        r2 = _cand_r2(cand, i, xa, ya, za, dim3)
                         row[cnt] = local[i]
                         cnt += np.int64(r2 < _pair_reach2(ha, h_cand[i], pair_skin, h_small))
                 else:
                     for i in range(mc):
-                        # the arithmetic of _r2: (x_a - x_b) - shift, so the lists
-                        # stay symmetric in (a, b) bit for bit
-                        dx = (xa - cand[i, 0]) - cand[i, dim]
-                        dy = (ya - cand[i, 1]) - cand[i, dim + 1]
-                        r2 = dx * dx + dy * dy
-                        if dim3:
-                            dz = (za - cand[i, 2]) - cand[i, dim + 2]
-                            r2 += dz * dz
-                        # branch-free append into the scratch row
+                        r2 = _cand_r2(cand, i, xa, ya, za, dim3)
                         row[cnt] = local[i]
                         cnt += np.int64(r2 < r2max)
                 pos = offsets[a]

@@ -234,18 +234,8 @@ def test_close_fraction_counts_clumped_pairs_also_across_the_periodic_face():
     assert frac == pytest.approx(4 / len(y)) and closest == pytest.approx(0.03)
 
 
-def _particle_noise():
-    import importlib
-    import sys
-    scripts = os.path.join(os.path.dirname(__file__), "..", "..", "scripts")
-    sys.path.insert(0, scripts)          # as when run: it imports its sibling scripts
-    try:
-        return importlib.import_module("particle_noise")
-    finally:
-        sys.path.remove(scripts)
-
-
 def _script(name):
+    """A module of scripts/, imported as when run (it may import its siblings)."""
     import importlib
     import sys
     scripts = os.path.join(os.path.dirname(__file__), "..", "..", "scripts")
@@ -275,7 +265,7 @@ def test_particle_noise_tells_a_checkerboard_from_a_smooth_field():
     """scripts/particle_noise.py: a density checkerboard on a lattice is all
     particle-scale and anti-correlated with its neighbours; a long-wave field is
     all smooth."""
-    split = _particle_noise().split
+    split = _script("particle_noise").split
     n = 64
     dr = 1.0 / n
     i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
