@@ -7,6 +7,7 @@ then the global dt, whose reduction carries the state :mod:`parsph.health`
 checks. The loop around it, the run set-up and the outputs are in
 :mod:`parsph.run`.
 """
+import logging
 import math
 import time
 
@@ -22,6 +23,8 @@ from .particles import Particles
 from .scenes import build_particles, scene_module
 from .stages import Pipeline
 
+log = logging.getLogger("parsph.run")
+
 # the most force evaluations a two-size start settles for (plan reports it)
 SETTLE_MAX_ITERATIONS = 1000
 # the most force evaluations that the particles of one split or merge relax for
@@ -30,6 +33,8 @@ SETTLE_MAX_ITERATIONS = 1000
 RELAX_ITERATIONS = 200
 RELAX_STALL = 50
 RELAX_TOL = 0.5
+# seconds of wall between the progress lines of the two-size start's settle
+SETTLE_PROGRESS_SECONDS = 30.0
 
 
 class Simulation:
@@ -104,12 +109,15 @@ class Simulation:
         any rank count. Returns (iterations, error before, error after).
         """
         self.forces()                       # the first build orders the particles
-        out = self._relax(self._beside_a_size_boundary, max_iterations, tol, damping)
+        log.info("two sizes: settling the start beside the size boundaries (up to %d force "
+                 "evaluations)", max_iterations)
+        out = self._relax(self._beside_a_size_boundary, max_iterations, tol, damping,
+                          progress=SETTLE_PROGRESS_SECONDS)
         self.health.dt0 = None
         return out
 
     def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50, keep_csf=False,
-               subset=False):
+               subset=False, progress=None):
         """Damped dynamics at zero velocity for the owned particles ``moving()``
         (a mask of the list, asked again after a build: it reorders) until their global
         largest density error is below ``tol`` (default a tenth of
@@ -121,6 +129,7 @@ class Simulation:
         step from the moving particles alone, and between builds (with
         ``relax_subset``) the evaluations compute only what their moves change
         (``Pipeline.compute(moving=...)``), to the bits of full evaluations.
+        ``progress``: seconds of wall between progress lines (None: silent).
         Returns (iterations, error before, error after)."""
         p, d = self.parts, self.case.derived
         tol = 0.1 * d.density_error_target if tol is None else tol
@@ -131,6 +140,7 @@ class Simulation:
         errors = []
         best, stalled = math.inf, 0
         band, asked = None, -1
+        shown = time.perf_counter()
         for it in range(max_iterations + 1):
             if it:
                 self.forces(relax=keep_csf, moving=band if subset and self.relax_subset else None)
@@ -139,6 +149,10 @@ class Simulation:
                 band, asked = moving(), self.n_builds
             err = np.abs(p.rho[:n][band] / self.pipeline.rho0[p.phase[:n][band]] - 1.0)
             errors.append(self.slabs.max([float(err.max()) if len(err) else 0.0])[0])
+            if progress is not None and time.perf_counter() - shown >= progress:
+                shown = time.perf_counter()
+                log.info("  settle: %d evaluations, density error beside the boundaries %.2f %% "
+                         "(stops below %.2f %%)", it, 100 * errors[-1], 100 * tol)
             if errors[-1] < tol or it == max_iterations:
                 break
             # stop where it no longer falls
