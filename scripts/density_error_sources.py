@@ -8,7 +8,7 @@ particles exceed the run's ``flow.density_error_target``, and for its N worst
 particles the median (10th / 90th percentiles) of the distance to the nearest
 particle of the other phase in h, of the speed in units of the scene's velocity
 scale, and of the radial velocity about the box's axis (the Rayleigh-Plateau
-column's; z is the axis in 3D, x in 2D); then the other phase's largest speed.
+column's axis, x in 2D and 3D); then the other phase's largest speed.
 A density error carried by fast particles beside the interface is a spurious
 current; one spread over the phase is the sound speed's.
 """
@@ -30,6 +30,14 @@ def _nearest(x_from, x_to, length):
         d -= np.round(d / length) * length
         best = np.minimum(best, np.sqrt((d * d).sum(-1)).min(1))
     return best
+
+
+def _radial_velocity(x, v, length):
+    """Velocity away from the column's axis, the line y = z = L/2 (3D) or y = L/2
+    (2D) along x; 0 on the axis."""
+    radial = x[:, 1:] - 0.5 * length
+    r = np.linalg.norm(radial, axis=1)
+    return (v[:, 1:] * radial).sum(1) / np.where(r > 0, r, 1.0)
 
 
 def main():
@@ -57,9 +65,7 @@ def main():
         worst = mine[np.argsort(-err)[:a.worst]]
         dist = _nearest(x[worst], x[other], d.L) / d.h
         speed = np.linalg.norm(v[worst], axis=1) / u
-        radial = x[worst, :-1] - 0.5 * d.L            # about the axis (the last coordinate)
-        r = np.linalg.norm(radial, axis=1)
-        v_r = (v[worst, :-1] * radial).sum(1) / np.where(r > 0, r, 1.0) / u
+        v_r = _radial_velocity(x[worst], v[worst], d.L) / u
         print(f"t+ {t_plus:.2f}: {a.phase} max error {100 * err.max():.2f} %, "
               f"{int((err > d.density_error_target).sum())} over {100 * d.density_error_target:g} %; "
               f"worst {len(worst)}: to the other phase {np.percentile(dist, pct).round(2)} h, "

@@ -261,6 +261,17 @@ def test_density_error_sources_measures_the_distance_across_the_periodic_face():
         pytest.approx(0.03)
 
 
+def test_density_error_sources_radial_velocity_is_about_the_x_axis():
+    """The column's axis is x in 2D and 3D (scenes/rayleigh_plateau): a particle
+    above the axis moving in +y moves outward, one moving along x not at all."""
+    radial = _script("density_error_sources")._radial_velocity
+    x3 = np.array([[0.1, 0.5, 0.8], [0.9, 0.2, 0.5], [0.3, 0.5, 0.5]])
+    v3 = np.array([[5.0, 0.0, 2.0], [0.0, 3.0, 0.0], [1.0, 1.0, 1.0]])
+    assert radial(x3, v3, 1.0) == pytest.approx([2.0, -3.0, 0.0], abs=1e-15)
+    x2, v2 = np.array([[0.7, 0.6], [0.2, 0.4]]), np.array([[4.0, -1.0], [0.0, -2.0]])
+    assert radial(x2, v2, 1.0) == pytest.approx([-1.0, 2.0], abs=1e-15)
+
+
 def test_particle_noise_tells_a_checkerboard_from_a_smooth_field():
     """scripts/particle_noise.py: a density checkerboard on a lattice is all
     particle-scale and anti-correlated with its neighbours; a long-wave field is
