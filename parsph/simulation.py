@@ -40,7 +40,10 @@ SETTLE_PROGRESS_SECONDS = 30.0
 class Simulation:
     """State and loop of one run on one communicator (through ``slabs``)."""
 
-    def __init__(self, case, slabs, init=None, state=None):
+    def __init__(self, case, slabs, init=None, state=None, settle_iterations=SETTLE_MAX_ITERATIONS):
+        """``settle_iterations``: the most force evaluations a fresh two-size start
+        settles for (:meth:`settle_size_boundaries`; the kernel warm-up takes a
+        few, enough to compile the path)."""
         self.case = case
         self.slabs = slabs
         self.pipeline = Pipeline(case)
@@ -88,7 +91,7 @@ class Simulation:
         if fresh and self.pipeline.multires:
             if self.refinement is not None:     # the start's band stays as the scene drew it
                 self.refinement.active = False
-            self.settle = self.settle_size_boundaries()
+            self.settle = self.settle_size_boundaries(settle_iterations)
             if self.refinement is not None:
                 self.refinement.active = True
 
@@ -109,10 +112,12 @@ class Simulation:
         any rank count. Returns (iterations, error before, error after).
         """
         self.forces()                       # the first build orders the particles
-        log.info("two sizes: settling the start beside the size boundaries (up to %d force "
-                 "evaluations)", max_iterations)
+        run = max_iterations >= SETTLE_MAX_ITERATIONS    # the run's settle, not the warm-up's
+        if run:
+            log.info("two sizes: settling the start beside the size boundaries (up to %d force "
+                     "evaluations)", max_iterations)
         out = self._relax(self._beside_a_size_boundary, max_iterations, tol, damping,
-                          progress=SETTLE_PROGRESS_SECONDS)
+                          progress=SETTLE_PROGRESS_SECONDS if run else None)
         self.health.dt0 = None
         return out
 

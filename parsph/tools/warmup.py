@@ -17,6 +17,9 @@ from ..case import CaseError, build_case
 
 # resolutions tried for the small copy, smallest first
 SMALL = (16, 24, 32, 48, 64)
+# force evaluations of a two-size start's settle in the warm-up: enough to compile
+# its path, not the run's settle (up to SETTLE_MAX_ITERATIONS, minutes in 3D)
+WARMUP_SETTLE = 2
 
 
 def small_copy(case):
@@ -34,16 +37,23 @@ def small_copy(case):
     return case
 
 
-def compile_kernels(case):
-    """One force evaluation and one step of :func:`small_copy` on one process; seconds taken."""
+def warm_simulation(case):
+    """One force evaluation and one step of :func:`small_copy` on one process (a
+    two-size start settles for WARMUP_SETTLE evaluations); the simulation."""
     from ..decomposition.slabs import Slabs
     from ..simulation import Simulation
 
-    t0 = time.perf_counter()
     small = small_copy(case)
-    sim = Simulation(small, Slabs.serial(small))
+    sim = Simulation(small, Slabs.serial(small), settle_iterations=WARMUP_SETTLE)
     sim.forces()
     # no per-step check: a failing check is for the run to report, on every rank
     dt, _ = sim.global_dt(check=False)
     sim.advance(dt)
+    return sim
+
+
+def compile_kernels(case):
+    """:func:`warm_simulation`; seconds taken."""
+    t0 = time.perf_counter()
+    warm_simulation(case)
     return time.perf_counter() - t0

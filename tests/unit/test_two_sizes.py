@@ -86,3 +86,15 @@ def test_a_settled_two_size_start_is_at_rho0(raw):
     print(f"largest move: fine {moved[p.level[:n] == 0].max():.3f} dr, coarse "
           f"{moved[p.level[:n] == 1].max():.3f} of the coarse dr")
     assert moved.max() < 1.0        # an arrangement within the particle's own spacing, not a flow
+
+
+def test_the_kernel_warm_up_does_not_settle_a_two_size_start():
+    """The warm-up before a run (tools/warmup.py) compiles on a small copy of the
+    case; its two-size start settles for WARMUP_SETTLE evaluations, not the run's
+    SETTLE_MAX_ITERATIONS (the small copy of the 3D band case ran all 1000, ten
+    minutes of a start, logged as compilation)."""
+    from parsph.simulation import SETTLE_MAX_ITERATIONS
+    from parsph.tools.warmup import WARMUP_SETTLE, warm_simulation
+    sim = warm_simulation(build_case(RP3D))
+    assert sim.settle is not None and sim.settle[0] <= WARMUP_SETTLE < SETTLE_MAX_ITERATIONS
+    assert sim.step == 1
