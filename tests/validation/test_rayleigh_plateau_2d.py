@@ -75,6 +75,31 @@ def test_rp2d_coarse_breakup_does_not_move_with_the_sound_speed(coarse_defaults,
     assert abs(tb_stiff - tb) <= 0.05
 
 
+def test_rp2d_coarse_resolved_neck_does_not_move_with_the_background_pressure(coarse_defaults,
+                                                                            tmp_path):
+    """Four times the transport velocity's p_b: while the neck is resolved (its
+    half-width above 2h, to t+ ~ 0.33) the particles' neck follows the
+    defaults' within 2 % (measured 1.3 %, docs/validation.md, "The background
+    pressure, 2D L/h = 32"); the kernel-scale break-up later is the expected
+    failure below."""
+    import numpy as np
+    case, _, rows = coarse_defaults
+    d, r0 = case.derived, case.params["r0"]
+    strong, summary, rows4 = _run(tmp_path, 32, ["time.end=0.4", "time.output_every=0.4",
+                                                 f"flow.background_pressure={4 * d.background_pressure!r}"])
+    assert summary["status"] == "completed"
+    t1 = np.array([float(r["t_plus"]) for r in rows])
+    n1 = np.array([float(r["neck_over_r0"]) for r in rows])
+    t4 = np.array([float(r["t_plus"]) for r in rows4])
+    n4 = np.array([float(r["neck_over_r0"]) for r in rows4])
+    k = int(np.argmax(n1 * r0 < 2 * d.h))
+    assert t1[k] > 0.25 and t1[k] < t4[-1]
+    rel = np.abs(np.interp(t1[:k], t4, n4) / n1[:k] - 1.0)
+    print(f"the neck while above 2h (to t+ {t1[k]:.2f}): at 4x p_b at most {100 * rel.max():.2f} % "
+          f"off the defaults' (t+ {t1[:k][rel.argmax()]:.2f})")
+    assert rel.max() <= 0.02
+
+
 # a known shortfall: make test-slow runs it
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason="not met at L/h = 32: four times p_b moves this kernel-scale "
