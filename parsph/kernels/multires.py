@@ -58,13 +58,15 @@ from ..physics.viscosity import viscous_pair
 from .pairloops import (
     _CHUNK,
     _curvature_pair,
+    _gather_separations,
     _image_box,
     _rows_wf,
     _scratch_rows,
     _separation,
     _store_normal,
+    _wrap,
 )
-from .wendland import normalisation_of_h, wf_of_r2, wf_pair
+from .wendland import normalisation_of_h, w_of_r2, wf_of_r2, wf_pair
 
 # the support list's reach, (2 max(h_a, h_b))^2 times this: a relative 1e-12 above,
 # so no candidate whose kernel rounds to a non-zero value is dropped (q = r / h
@@ -153,18 +155,68 @@ def _sum_wf(r2, ha, hb, inv_ha, c_a, own, dim3):
     return wf_of_r2(r2, 1.0 / hab, normalisation_of_h(hab, dim3))
 
 
+@njit(inline="always", cache=True)
+def _other_size(h, nbr, k0, m, ha):
+    """The size of a's first listed neighbour of another size (h_a if none): with
+    two sizes, the one other size of every unequal pair in the row."""
+    for i in range(m):
+        hb = h[nbr[k0 + i]]
+        if hb != ha:
+            return hb
+    return ha
+
+
+@njit(inline="always", cache=True)
+def _rows_w(x, a, nbr, k0, m, box, inv_h, c_norm, sx, sy, sz, sr2, sw, dim3):
+    """r^2 and W at one smoothing length of a's first m listed neighbours into the
+    scratch rows: :func:`pairloops._rows_wf`'s values without F and the separations
+    (what stage 1 reads), in a loop the compiler vectorises."""
+    hx, hy, hz, lx, ly, lz = box
+    _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
+    for i in range(m):
+        dx = _wrap(sx[i], hx, lx)
+        dy = _wrap(sy[i], hy, ly)
+        dz = _wrap(sz[i], hz, lz)
+        r2 = dx * dx + dy * dy + dz * dz
+        sr2[i] = r2
+        sw[i] = w_of_r2(r2, inv_h, c_norm)
+
+
+@njit(inline="always", cache=True)
+def _rows_w_at(sr2, m, inv_h, c_norm, sw):
+    """W at one more smoothing length over the scratch rows' r^2."""
+    for i in range(m):
+        sw[i] = w_of_r2(sr2[i], inv_h, c_norm)
+
+
+@njit(inline="always", cache=True)
+def _rows_wf_at(sr2, m, inv_h, c_norm, sw, sf):
+    """(W, F) at one more smoothing length over the scratch rows' r^2 (a loop the
+    compiler vectorises)."""
+    for i in range(m):
+        sw[i], sf[i] = wf_of_r2(sr2[i], inv_h, c_norm)
+
+
 @lru_cache(maxsize=None)
-def make_density_multires(dim, pair_density=False):
+def make_density_multires(dim, pair_density=False, scalar_rows=False):
     """Stage 1 with sizes: theta_a = sum_b (V0_b / V0_a) W(r_ab, h_a) (``pair_density``:
     W(r_ab, h_ab)), rho_a = m_a theta_a, p from eq. 2.12, and the per-particle factors
     volume = 1/theta, inv_theta2 and p_over_theta2 of :func:`pairloops.make_density`;
     and the support list (module doc) into ``support_nbr[offsets[a]:offsets[a] +
     n_support_nbr[a]]``.
 
+    A row with a neighbour of another size (``mixed``) takes the kernel over its
+    scratch rows at its own h and, for the pairs of the other size, at h_ab (the
+    same arithmetic per pair as the scalar loop, so the same bits); a pair of a
+    third size, which two-size lists do not hold, takes the scalar arithmetic.
+    ``scalar_rows``: mixed rows take the scalar loop, one pair at a time (the
+    tests' reference).
+
     The default (own h) needs lists to 2 max(h_a, h_b) (``reach="gather"``).
     """
     dim3 = dim == 3
     own = not pair_density
+    scalar = bool(scalar_rows)
 
     @njit(parallel=True, cache=True)
     def density_multires(x, h, mass, phase, mixed, rows, offsets, nbr, longest, length, periodic,
@@ -173,7 +225,8 @@ def make_density_multires(dim, pair_density=False):
         box = _image_box(length, periodic, dim3)
         n_rows = rows.shape[0]
         for c in prange((n_rows + _CHUNK - 1) // _CHUNK):
-            sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
+            sx, sy, sz, sr2, sw, _ = _scratch_rows(longest)
+            sw_o = np.empty(longest)
             for q in range(c * _CHUNK, min(n_rows, (c + 1) * _CHUNK)):
                 a = rows[q]
                 ha = h[a]
@@ -181,15 +234,38 @@ def make_density_multires(dim, pair_density=False):
                 s = 0.0
                 k0 = offsets[a]
                 j = k0
+                m = offsets[a + 1] - k0
                 if not mixed[a]:
                     # one size: the kernel over the rows, then the ordered sum
-                    m = offsets[a + 1] - k0
-                    _rows_wf(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, sf, dim3)
+                    _rows_w(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, dim3)
                     reach2 = 4.0 * ha * ha * _SUPPORT_MARGIN
                     for i in range(m):
                         s += number_density_pair(sw[i])     # V0_b / V0_a = 1.0 exactly
                         support_nbr[j] = nbr[k0 + i]
                         j += np.int64(sr2[i] < reach2)
+                elif not scalar:
+                    # two sizes: the kernel over the rows at h_a and (pair kernel) at
+                    # h_ab of the other size, then the ordered sum picking per pair
+                    _rows_w(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, dim3)
+                    h_o = _other_size(h, nbr, k0, m, ha)
+                    vr_o = volume_ratio(ha, h_o, dim3)
+                    if not own:
+                        hab = 0.5 * (ha + h_o)
+                        _rows_w_at(sr2, m, 1.0 / hab, normalisation_of_h(hab, dim3), sw_o)
+                    for i in range(m):
+                        b = nbr[k0 + i]
+                        hb = h[b]
+                        r2 = sr2[i]
+                        if hb == ha:
+                            s += number_density_pair(sw[i])
+                        elif hb == h_o:
+                            s += vr_o * number_density_pair(sw[i] if own else sw_o[i])
+                        else:
+                            w = _sum_wf(r2, ha, hb, inv_ha, c_a, own, dim3)[0]
+                            s += volume_ratio(ha, hb, dim3) * number_density_pair(w)
+                        hm = max(ha, hb)
+                        support_nbr[j] = b
+                        j += np.int64(r2 < 4.0 * hm * hm * _SUPPORT_MARGIN)
                 else:
                     for k in range(k0, offsets[a + 1]):
                         b = nbr[k]
@@ -251,7 +327,8 @@ def make_colour_multires(dim, pair_density=False):
 
 
 @lru_cache(maxsize=None)
-def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_boundary=True):
+def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_boundary=True,
+                                scalar_rows=False):
     """du/dt from eqs. 2.9 (+2.10) (+2.20) and, with ``transport``, a~ of the transport
     velocity (:mod:`parsph.physics.transport`), with sizes; no surface tension.
 
@@ -274,11 +351,17 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
 
     ``tv_at_boundary=False``: a~ = 0 for a particle with a neighbour of another
     size (``mixed``; there a constant p_b pushes, up to 0.4 p_b / (rho h)).
+
+    Rows with two sizes or two phases take (W, F) over their scratch rows at h_a
+    and, with a neighbour of the other size, at h_ab (as
+    :func:`make_density_multires`), then the pair terms one pair at a time;
+    ``scalar_rows``: the kernel too, one pair at a time (the tests' reference).
     """
     dim3 = dim == 3
     use_visc = bool(viscous)
     use_iface = bool(interface)
     use_tv = bool(transport)
+    scalar = bool(scalar_rows)
 
     @njit(parallel=True, cache=True)
     def accelerations_multires(x, v, h, mass, inv_theta2, p_over_theta2, phase, n_liquid, mixed,
@@ -288,6 +371,7 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
         n_rows = rows.shape[0]
         for c in prange((n_rows + _CHUNK - 1) // _CHUNK):
             sx, sy, sz, sr2, sw, sf = _scratch_rows(longest)
+            sw_o, sf_o = np.empty(longest), np.empty(longest)
             for q in range(c * _CHUNK, min(n_rows, (c + 1) * _CHUNK)):
                 a = rows[q]
                 ha = h[a]
@@ -335,15 +419,42 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
                             by += ct * dy
                             bz += ct * dz
                 else:
+                    m = k1 - k0
+                    # the other size's pair scales, once per row (the same arithmetic
+                    # as the per-pair lines below, so the same bits)
+                    h_o = ha
+                    vr_ab_o, vr_ba_o, eta2_o, inv_wdr_o = 1.0, 1.0, eta2_a, inv_wdr_a
+                    if not scalar:
+                        # the kernel over the rows at h_a and at h_ab of the other size
+                        _rows_wf(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, sf, dim3)
+                        if mixed[a]:
+                            h_o = _other_size(h, nbr, k0, m, ha)
+                            hab_o = 0.5 * (ha + h_o)
+                            c_ab_o = normalisation_of_h(hab_o, dim3)
+                            _rows_wf_at(sr2, m, 1.0 / hab_o, c_ab_o, sw_o, sf_o)
+                            vr_ab_o, vr_ba_o = volume_ratio(ha, h_o, dim3), volume_ratio(h_o, ha, dim3)
+                            eta2_o, inv_wdr_o = eta2_coef * hab_o * hab_o, 1.0 / (c_ab_o * w_dr_unit)
                     for k in range(k0, k1):
                         b = nbr[k]
                         hb = h[b]
-                        dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
+                        i = k - k0
+                        if scalar:
+                            dx, dy, dz, r2 = _separation(x, a, b, length, periodic, dim3)
+                        else:
+                            dx, dy, dz, r2 = sx[i], sy[i], sz[i], sr2[i]
                         if hb == ha:
-                            wab, fab = wf_of_r2(r2, inv_ha, c_a)
+                            if scalar:
+                                wab, fab = wf_of_r2(r2, inv_ha, c_a)
+                            else:
+                                wab, fab = sw[i], sf[i]
                             ia, ib = ita2, inv_theta2[b]
                             pa, pb = pta, p_over_theta2[b]
                             eta2, inv_wdr = eta2_a, inv_wdr_a
+                        elif hb == h_o:
+                            wab, fab = sw_o[i], sf_o[i]
+                            ia, ib = ita2 * vr_ab_o, inv_theta2[b] * vr_ba_o
+                            pa, pb = pta * vr_ab_o, p_over_theta2[b] * vr_ba_o
+                            eta2, inv_wdr = eta2_o, inv_wdr_o
                         else:
                             hab = 0.5 * (ha + hb)
                             c_ab = normalisation_of_h(hab, dim3)

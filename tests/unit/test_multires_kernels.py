@@ -71,11 +71,11 @@ def _fields(n, dim):
 def _density(dim, x, h, mass, phase, nbr, length, periodic, rho0=(1.0, 1.0), b=(1.0, 1.0),
              gamma=(7.0, 7.0), pair_density=False, general=False):
     """Stage 1; the list's ListState (``general``: every particle on the general
-    path) rides along in f["state"] for the later stages."""
+    path, one pair at a time) rides along in f["state"] for the later stages."""
     n = len(x)
     f = _fields(n, dim)
     ls = f["state"] = ListState(h, phase, n, nbr[0], nbr[1], general=general)
-    make_density_multires(dim, pair_density)(
+    make_density_multires(dim, pair_density, scalar_rows=general)(
         x, h, mass, phase, ls.mixed, ls.rows, nbr[0], nbr[1], ls.longest, length, periodic,
         np.array(rho0), np.array(b), np.array(gamma), 0.0, f["theta"], f["volume"], f["rho"], f["p"],
         f["inv_theta2"], f["p_over_theta2"], ls.support_nbr, ls.n_support_nbr)
@@ -83,7 +83,8 @@ def _density(dim, x, h, mass, phase, nbr, length, periodic, rho0=(1.0, 1.0), b=(
 
 
 def _accelerations(dim, x, v, h, mass, f, phase, nbr, length, periodic, viscous=True, interface=True,
-                   transport=True, mu_ab=None, epsilon=0.3, tv_coef=2.0, h_ref=None, w_dr_unit=None):
+                   transport=True, mu_ab=None, epsilon=0.3, tv_coef=2.0, h_ref=None, w_dr_unit=None,
+                   scalar=False):
     n = len(x)
     acc = np.zeros((n, dim))
     acc_tv = np.zeros((n, dim))
@@ -91,7 +92,7 @@ def _accelerations(dim, x, v, h, mass, f, phase, nbr, length, periodic, viscous=
     h_ref = float(h.min()) if h_ref is None else h_ref
     w_dr_unit = unit_kernel(1.0 / H_OVER_DR) if w_dr_unit is None else w_dr_unit
     ls = f["state"]
-    make_accelerations_multires(dim, viscous, interface, transport)(
+    make_accelerations_multires(dim, viscous, interface, transport, scalar_rows=scalar)(
         x, v, h, mass, f["inv_theta2"], f["p_over_theta2"], phase, ls.n_liquid, ls.mixed, ls.rows, nbr[0],
         ls.support_nbr, ls.n_support_nbr, ls.longest, length, periodic, 0.01, mu_ab, epsilon, tv_coef,
         h_ref, w_dr_unit, acc, acc_tv)
@@ -428,7 +429,8 @@ def _stage_chain(dim, x, v, h, mass, phase, off, idx, length, periodic, general)
         ls.band[:] = True
     make_normals_multires(dim, True)(x, h, f["color"], f["volume"], ls.band, ls.ghost_nb, n, *sup,
                                      length, periodic, 0.01, f["normal"], f["nhat"], f["mask"])
-    f["acc"], f["acc_tv"] = _accelerations(dim, x, v, h, mass, f, phase, (off, idx), length, periodic)
+    f["acc"], f["acc_tv"] = _accelerations(dim, x, v, h, mass, f, phase, (off, idx), length, periodic,
+                                           scalar=general)
     make_csf_multires(dim, True)(x, h, f["rho"], f["volume"], f["normal"], f["nhat"], f["mask"], n,
                                  *sup, length, periodic, 1.0, f["kappa"], f["acc_st"], f["acc"])
     return f
