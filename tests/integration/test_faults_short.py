@@ -40,8 +40,10 @@ def test_an_exception_on_one_rank_ends_every_rank_within_10_s_naming_it(tmp_path
 def test_one_rank_sigkilled_ends_the_job_within_10_s(tmp_path):
     job = Job(2, tmp_path / "run", sets=SHORT, args=["--overwrite"])
     assert wait_for_file(os.path.join(tmp_path, "run", "checkpoints", "ckpt_000000100.h5"), 120, job)
+    # the file is there before its log line is: wait for the line, the clock's start
+    t_kill = job.wait_for("checkpoint ckpt_000000100", 30)
+    assert t_kill is not None, job.output[-3000:]
     pid = job.rank_pids()[1]
-    t_kill = job.first("checkpoint ckpt_000000100")
     os.kill(pid, 9)
     rc = job.wait(60)
     assert rc != 0 and not job.survivors()
