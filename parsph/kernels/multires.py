@@ -38,9 +38,14 @@ particle through the general path and compares):
   another size;
 * a particle with no neighbour of another size (``mixed`` False) takes h_ab = h_a
   (0.5 (h_a + h_a) is h_a exactly), its own 1/h and C(h) once, and no volume
-  ratio (1.0 exactly); one of the other size takes them per pair only for the
-  pairs of unequal sizes; and with one phase in its whole list it reads no phase
-  (eq. 2.20 has no pair there, mu_ab = mu_aa), pairloops' one-phase loop.
+  ratio (1.0 exactly); one of the other size takes the kernel over its scratch
+  rows at h_a and at h_ab of the other size (loops the compiler vectorises), and
+  that size's volume ratios and scales once per row; and with one phase in its
+  whole list it reads no phase (eq. 2.20 has no pair there, mu_ab = mu_aa),
+  pairloops' one-phase loop.
+
+The tests' reference is the general loop one pair at a time (``ListState(general=True)``
+with the factories' ``scalar_rows=True``).
 """
 from functools import lru_cache
 
