@@ -13,7 +13,9 @@ A model of one run on N slabs, from the case alone (no MPI, nothing runs):
   carries and its neighbour lists;
 * the number of steps from the time-step limits at the start (the flow's
   speed adds to the acoustic limit as it develops, so it is a lower bound);
-* with two sizes, the particle-step at :data:`MULTIRES` times the one-size cost;
+* with two sizes, the particle-step at :data:`MULTIRES` (static zones) or
+  :data:`MULTIRES_INTERFACE` (the band following the interface) times the
+  one-size cost;
 * wall time and node-hours from per-particle-step costs measured by
   ``make bench`` on a 2-core workstation (:data:`COST`; ``plan --measure``
   times them on the machine it runs on, :mod:`parsph.tools.calibrate`) and network latency
@@ -50,6 +52,11 @@ DEVELOPED = {2: 0.87, 3: 0.80}
 # benchmarks/two_sizes.py, one process, alternating (2D: finest L/h 64, band 0.25;
 # 3D: finest L/h 32, cylinder 0.25), docs/performance.md
 MULTIRES = {2: 1.72, 3: 2.1}
+# the band following the interface (resolution.fine_zone: interface): a developed
+# flow's particle-step over uniform resolution's, with its refinement, relaxations
+# and extra list builds; benchmarks/profile_step.py on the two runs' checkpoints,
+# 2 ranks (2D finest L/h 64 at t+ 1.3, 3D finest L/h 32 at t+ 1.3), docs/performance.md
+MULTIRES_INTERFACE = {2: 1.76, 3: 2.95}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # a step on T threads takes t1 ((1 - serial) / (T efficiency) + serial): serial is the
 # share of a one-thread step outside the Numba-threaded loops (ghost path, net CSF
@@ -139,7 +146,9 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
     dt = float(min(limits))
     t_end = case.time.end * d.t_c
     steps = t_end / dt
-    per_core = (COST[dim] if cost is None else cost) * (MULTIRES[dim] if d.coarse_factor > 1 else 1.0)
+    follows = case.resolution.fine_zone == "interface"
+    ratio = (MULTIRES_INTERFACE if follows else MULTIRES)[dim] if d.coarse_factor > 1 else 1.0
+    per_core = (COST[dim] if cost is None else cost) * ratio
     per_step_lattice = (planes_max * plane + ghosts) * per_core * thread_factor(dim, threads)
     per_step_compute = per_step_lattice / DEVELOPED[dim]
     weighted = csf_terms(case)[1]
@@ -173,7 +182,8 @@ def plan(case, ranks, threads=1, nodes=1, cost=None):
         # at most this many force evaluations of the whole box, not in the wall time
         "settle_evaluations_max": SETTLE_MAX_ITERATIONS if d.coarse_factor > 1 else 0,
         # the band following the interface: the start's count, which splits and merges change
-        "follows_interface": d.coarse_factor > 1 and case.resolution.fine_zone == "interface",
+        "follows_interface": d.coarse_factor > 1 and follows,
+        "multires_ratio": ratio,
     }
 
 
@@ -205,7 +215,8 @@ def report(p):
         lines.append(f"two sizes: the start settles first, up to {p['settle_evaluations_max']} force "
                      f"evaluations (at most {most:.2g} h, not in the estimate)")
     if p["follows_interface"]:
-        lines.append(f"the band follows the interface: the particles are the start's; splits and "
-                     f"merges change them, and each adaptation's relaxation (up to "
-                     f"{RELAX_ITERATIONS} force evaluations) is not in the estimate")
+        lines.append(f"the band follows the interface: the particles are the start's (splits and "
+                     f"merges change them); a particle-step at the measured "
+                     f"{p['multires_ratio']}x the uniform one, the relaxations (up to "
+                     f"{RELAX_ITERATIONS} force evaluations each) of a developed flow included")
     return lines + [f"WARNING: {w}" for w in p["warnings"]]

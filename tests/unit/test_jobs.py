@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from parsph.case import load_case
-from parsph.tools.plan import plan, recommend, thread_factor
+from parsph.tools.plan import plan, recommend, report, thread_factor
 
 from ..conftest import ROOT
 
@@ -133,3 +133,16 @@ def test_plan_prices_a_two_size_particle_step_at_the_measured_ratio():
     assert two["steps"] == one["steps"]
     assert two["cost_per_particle_step"] == pytest.approx(MULTIRES[2] * one["cost_per_particle_step"],
                                                           rel=1e-12)
+
+
+def test_plan_prices_the_band_following_the_interface_at_its_measured_ratio():
+    """fine_zone: interface: each particle-step at plan.MULTIRES_INTERFACE times the
+    one-size cost (a developed flow's, relaxations included; benchmarks/profile_step.py),
+    and the report says so."""
+    from parsph.tools.plan import MULTIRES_INTERFACE
+    one = plan(load_case(os.path.join(ROOT, "cases/rp2d_L64.yaml")), 2)
+    band = plan(load_case(os.path.join(ROOT, "cases/rp2d_L64_interface.yaml")), 2)
+    assert band["follows_interface"]
+    assert band["cost_per_particle_step"] == pytest.approx(
+        MULTIRES_INTERFACE[2] * one["cost_per_particle_step"], rel=1e-12)
+    assert any("1.76x the uniform one" in line for line in report(band))
