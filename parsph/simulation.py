@@ -40,10 +40,12 @@ SETTLE_PROGRESS_SECONDS = 30.0
 class Simulation:
     """State and loop of one run on one communicator (through ``slabs``)."""
 
-    def __init__(self, case, slabs, init=None, state=None, settle_iterations=SETTLE_MAX_ITERATIONS):
-        """``settle_iterations``: the most force evaluations a fresh two-size start
-        settles for (:meth:`settle_size_boundaries`; the kernel warm-up takes a
-        few, enough to compile the path)."""
+    def __init__(self, case, slabs, init=None, state=None, settle_iterations=SETTLE_MAX_ITERATIONS,
+                 settle_progress=SETTLE_PROGRESS_SECONDS):
+        """``settle_iterations``, ``settle_progress``: the most force evaluations a
+        fresh two-size start settles for and the seconds between its progress
+        lines (:meth:`settle_size_boundaries`; the kernel warm-up takes a few
+        evaluations, enough to compile the path, silently)."""
         self.case = case
         self.slabs = slabs
         self.pipeline = Pipeline(case)
@@ -91,12 +93,13 @@ class Simulation:
         if fresh and self.pipeline.multires:
             if self.refinement is not None:     # the start's band stays as the scene drew it
                 self.refinement.active = False
-            self.settle = self.settle_size_boundaries(settle_iterations)
+            self.settle = self.settle_size_boundaries(settle_iterations, progress=settle_progress)
             if self.refinement is not None:
                 self.refinement.active = True
 
     # -- the two-size start ----------------------------------------------------------------
-    def settle_size_boundaries(self, max_iterations=SETTLE_MAX_ITERATIONS, tol=None, damping=0.9):
+    def settle_size_boundaries(self, max_iterations=SETTLE_MAX_ITERATIONS, tol=None, damping=0.9,
+                               progress=SETTLE_PROGRESS_SECONDS):
         """Relax the start lattice beside a size boundary (two sizes only).
 
         The two tiled lattices are not at rest where they meet: the pair-kernel
@@ -109,15 +112,15 @@ class Simulation:
         stay, until the global largest density error of the moved ones is below
         ``tol`` (default a tenth of ``flow.density_error_target``) or stops
         falling. Deterministic and made of global reductions, so the same on
-        any rank count. Returns (iterations, error before, error after).
+        any rank count. ``progress``: seconds of wall between progress lines (None:
+        silent, no line before either). Returns (iterations, error before, error after).
         """
         self.forces()                       # the first build orders the particles
-        run = max_iterations >= SETTLE_MAX_ITERATIONS    # the run's settle, not the warm-up's
-        if run:
+        if progress is not None:
             log.info("two sizes: settling the start beside the size boundaries (up to %d force "
                      "evaluations)", max_iterations)
         out = self._relax(self._beside_a_size_boundary, max_iterations, tol, damping,
-                          progress=SETTLE_PROGRESS_SECONDS if run else None)
+                          progress=progress)
         self.health.dt0 = None
         return out
 

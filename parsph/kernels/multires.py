@@ -69,7 +69,7 @@ from .pairloops import (
     _scratch_rows,
     _separation,
     _store_normal,
-    _wrap,
+    _wrapped,
 )
 from .wendland import normalisation_of_h, w_of_r2, wf_of_r2, wf_pair
 
@@ -176,13 +176,9 @@ def _rows_w(x, a, nbr, k0, m, box, inv_h, c_norm, sx, sy, sz, sr2, sw, dim3):
     """r^2 and W at one smoothing length of a's first m listed neighbours into the
     scratch rows: :func:`pairloops._rows_wf`'s values without F and the separations
     (what stage 1 reads), in a loop the compiler vectorises."""
-    hx, hy, hz, lx, ly, lz = box
     _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
     for i in range(m):
-        dx = _wrap(sx[i], hx, lx)
-        dy = _wrap(sy[i], hy, ly)
-        dz = _wrap(sz[i], hz, lz)
-        r2 = dx * dx + dy * dy + dz * dz
+        r2 = _wrapped(sx, sy, sz, i, box)[3]
         sr2[i] = r2
         sw[i] = w_of_r2(r2, inv_h, c_norm)
 

@@ -126,22 +126,29 @@ def _scratch_rows(longest):
 
 
 @njit(inline="always", cache=True)
+def _wrapped(sx, sy, sz, i, box):
+    """(dx, dy, dz, r^2) of scratch row i by the minimum image of :func:`_wrap`
+    (:func:`_separation`'s values to the bit); ``box`` is :func:`_image_box`'s."""
+    hx, hy, hz, lx, ly, lz = box
+    dx = _wrap(sx[i], hx, lx)
+    dy = _wrap(sy[i], hy, ly)
+    dz = _wrap(sz[i], hz, lz)
+    return dx, dy, dz, dx * dx + dy * dy + dz * dz
+
+
+@njit(inline="always", cache=True)
 def _rows_wf(x, a, nbr, k0, m, box, inv_h, c_norm, sx, sy, sz, sr2, sw, sf, dim3):
     """Separations (minimum image by :func:`_wrap`: :func:`_separation`'s values to
     the bit), r^2 and (W, F) at one smoothing length of a's first m listed
     neighbours into the scratch rows: loops without a carried sum, which the
     compiler vectorises (square root and polynomial several at a time).
     ``box`` is :func:`_image_box`'s."""
-    hx, hy, hz, lx, ly, lz = box
     _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
     for i in range(m):
-        dx = _wrap(sx[i], hx, lx)
-        dy = _wrap(sy[i], hy, ly)
-        dz = _wrap(sz[i], hz, lz)
+        dx, dy, dz, r2 = _wrapped(sx, sy, sz, i, box)
         sx[i] = dx
         sy[i] = dy
         sz[i] = dz
-        r2 = dx * dx + dy * dy + dz * dz
         sr2[i] = r2
         sw[i], sf[i] = wf_of_r2(r2, inv_h, c_norm)
 
@@ -190,7 +197,7 @@ def make_density(dim):
     def density_eos(x, phase, n_owned, offsets, nbr, longest, length, periodic, inv_h, c_norm,
                     mass, rho0, b_coeff, gamma, p_back, theta, volume, rho, p, inv_theta2,
                     p_over_theta2, support_nbr, n_support_nbr):
-        hx, hy, hz, lx, ly, lz = _image_box(length, periodic, dim3)
+        box = _image_box(length, periodic, dim3)
         for c in prange((n_owned + _CHUNK - 1) // _CHUNK):
             sx = np.empty(longest)
             sy = np.empty(longest)
@@ -201,10 +208,7 @@ def make_density(dim):
                 m = offsets[a + 1] - k0
                 _gather_separations(x, a, nbr, k0, m, sx, sy, sz, dim3)
                 for i in range(m):
-                    dx = _wrap(sx[i], hx, lx)
-                    dy = _wrap(sy[i], hy, ly)
-                    dz = _wrap(sz[i], hz, lz)
-                    w[i] = w_of_r2(dx * dx + dy * dy + dz * dz, inv_h, c_norm)
+                    w[i] = w_of_r2(_wrapped(sx, sy, sz, i, box)[3], inv_h, c_norm)
                 s = 0.0
                 j = k0
                 for i in range(m):

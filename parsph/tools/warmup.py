@@ -44,7 +44,7 @@ def warm_simulation(case):
     from ..simulation import Simulation
 
     small = small_copy(case)
-    sim = Simulation(small, Slabs.serial(small), settle_iterations=WARMUP_SETTLE)
+    sim = Simulation(small, Slabs.serial(small), settle_iterations=WARMUP_SETTLE, settle_progress=None)
     sim.forces()
     # no per-step check: a failing check is for the run to report, on every rank
     dt, _ = sim.global_dt(check=False)
