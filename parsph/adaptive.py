@@ -46,12 +46,14 @@ class InterfaceRefinement:
         self.merge_beyond = r.fine_radius + 2.0 * self.dr_coarse
         self.interface_reach = 2.0 * d.h
         self.coarsen_liquid = bool(r.coarsen_liquid)
-        # Adapt once the particles may have closed in by half the slack between the
-        # band and the widest support of an interface particle, (k + 1) h, less a
-        # skin for the interval until the next build: the sum of the builds'
-        # travels (the two largest displacements, which bound any pair's approach)
+        # Adapt once the coarse particles may have closed in on the fine ones by
+        # half the slack between the band and the widest support of an interface
+        # particle, (k + 1) h, less a skin for the interval until the next build:
+        # the sum over the builds of the largest displacement of an interface
+        # particle plus that of a coarse one (``Simulation._coarse_interface_approach``)
         # since the last adaptation measures it.
-        self.every = max(0.5 * (r.fine_radius - (self.k + 1) * d.h) - d.skin, 0.0)
+        self.support = (self.k + 1) * d.h
+        self.every = max(0.5 * (r.fine_radius - self.support) - d.skin, 0.0)
         self.offset = np.r_[0.0, np.full(case.dim - 1, d.lattice_offset)]
         # the zoned start's ids end below n_side^D + (n_side / k)^D (scenes/lattice.py)
         state = state or {}
@@ -60,29 +62,43 @@ class InterfaceRefinement:
         self.n_split = int(state.get("refined_split", 0))       # totals over the run (global)
         self.n_merged = int(state.get("refined_merged", 0))
         self.moved = float(state.get("refined_moved", 0.0))
+        # coarse particles found within an interface particle's widest support at an
+        # adaptation (split at once): the band's schedule held where this stays 0
+        self.n_breach = int(state.get("refined_breach", 0))
         self.new_ids = np.zeros(0, np.int64)
 
     def loop_state(self):
         """What a checkpoint keeps of the refinement (the next new id, the totals)."""
         return {"next_id": self.next_id, "refined_split": self.n_split,
-                "refined_merged": self.n_merged, "refined_moved": self.moved}
+                "refined_merged": self.n_merged, "refined_moved": self.moved,
+                "refined_breach": self.n_breach}
 
-    def due(self, travel):
-        """At a neighbour build with ``travel`` since the last: whether to adapt now."""
-        self.moved += travel
+    def due(self, approach):
+        """At a neighbour build with ``approach`` since the last (the coarse
+        particles' closing in on the fine ones): whether to adapt now."""
+        self.moved += approach
         if self.moved < self.every:
             return False
         self.moved = 0.0
         return True
 
-    def adapt(self, slabs, parts):
-        """Split and merge this rank's owned particles (ghosts present, positions
-        wrapped). Returns the global (particles split, groups merged); the caller
-        rebuilds the ghosts when either is non-zero."""
-        p, n, dim = parts, parts.n_owned, self.dim
+    def interface_particles(self, slabs, parts):
+        """The owned particles with one of the other phase within 2 h (ghosts
+        present, positions wrapped): the interface whose approach the schedule
+        measures and against which :meth:`adapt` splits and merges."""
+        p, n = parts, parts.n_owned
         lo, length, periodic = slabs.search_box()
-        interface = any_within(p.x[:n], self.interface_reach, p.x, lo, length, periodic,
-                               tag_q=p.phase[:n], tag_t=p.phase)
+        return any_within(p.x[:n], self.interface_reach, p.x, lo, length, periodic,
+                          tag_q=p.phase[:n], tag_t=p.phase)
+
+    def adapt(self, slabs, parts, interface=None):
+        """Split and merge this rank's owned particles (ghosts present, positions
+        wrapped; ``interface``: :meth:`interface_particles`, found here if None).
+        Returns the global (particles split, groups merged); the caller rebuilds
+        the ghosts when either is non-zero."""
+        p, n, dim = parts, parts.n_owned, self.dim
+        if interface is None:
+            interface = self.interface_particles(slabs, parts)
         targets = np.concatenate([t.reshape(-1, dim) for t in
                                   slabs.allgather_objects(p.x[:n][interface])])
         level = p.level[:n]
@@ -90,6 +106,9 @@ class InterfaceRefinement:
         near = any_within(p.x[:n], reach, targets, np.zeros(dim), np.full(dim, self.L),
                           np.ones(dim, np.bool_))
         split_rows = np.flatnonzero((level == 1) & near)
+        inside = any_within(p.x[:n][split_rows], self.support, targets, np.zeros(dim),
+                            np.full(dim, self.L), np.ones(dim, np.bool_))
+        self.n_breach += slabs.total(int(inside.sum()))
         merge_rows = np.flatnonzero((level == 0) & ~near & (self.coarsen_liquid | (p.phase[:n] != LIQUID)))
 
         # the same candidates on every rank, in id order

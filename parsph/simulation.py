@@ -253,14 +253,15 @@ class Simulation:
             p.x, p.x_build = p.x_build, p.x
             s.rebuild(p, wrap=False)
         elif rebuild:
-            travel = self.travel
-            s.rebuild(p, work=self._pair_work())
             r = self.refinement
-            if r is not None and math.isfinite(travel):
-                if not r.active:            # a relaxation's build: its moves count for the next
-                    r.moved += travel
-                elif r.due(travel):
-                    self._refine()
+            finite = math.isfinite(self.travel)
+            s.rebuild(p, work=self._pair_work())
+            if r is not None and finite:
+                if r.active:
+                    if r.due(self._coarse_interface_approach(p.level[:p.n_owned] == 0)):
+                        self._refine()
+                else:       # a relaxation's build: its moves at the band's edge count for the next
+                    r.moved += self._coarse_interface_approach(r.interface_particles(s, p))
         else:
             s.refresh(p, ["x", "v"])
         t1 = time.perf_counter()
@@ -297,6 +298,28 @@ class Simulation:
         self.timers["neighbours"] += t2 - t1
         self.timers["stages"] += t3 - t2
         self.n_pairs = int(nbr[0][-1])
+
+    def _coarse_interface_approach(self, interface):
+        """The largest displacement since the last build of a particle of
+        ``interface`` (an owned mask) plus that of a coarse one (global; minimum
+        image, the build has wrapped): how far a coarse particle may have closed
+        in on those particles. In a step the mask is every fine particle (the
+        interface particles among them; the fastest, the gas current, sit beside
+        the interface), which is tighter than the list's travel, the two largest
+        displacements of all, where the coarse gas far from the interface moves
+        slowly. At a relaxation's build it is the interface particles
+        (``InterfaceRefinement.interface_particles``): the relaxation moves the
+        band's edge, where the new particles are, not the interface, and its
+        moves of fine particles would otherwise make the next adaptation due at
+        once."""
+        p, n, L = self.parts, self.parts.n_owned, self.case.derived.L
+        d = p.x[:n] - p.x_build
+        d -= L * np.round(d / L)
+        d2 = (d * d).sum(axis=1)
+        coarse = p.level[:n] != 0
+        top = self.slabs.max([float(d2[interface].max()) if interface.any() else 0.0,
+                              float(d2[coarse].max()) if coarse.any() else 0.0])
+        return math.sqrt(top[0]) + math.sqrt(top[1])
 
     def _refine(self):
         """Split and merge against the interface (adaptive.py), then migrate the

@@ -81,7 +81,8 @@ def progress_line(sim, loop0, steps0, t_end):
         r = sim.refinement
         if r is not None:       # the band following the interface: its particles and their cost
             extra += (f"  particles {sim.n_global} (split {r.n_split}, merged {r.n_merged}, "
-                      f"relaxation evaluations {sim.relax_evaluations})")
+                      f"relaxation evaluations {sim.relax_evaluations}"
+                      + (f", coarse inside the band's support {r.n_breach}" if r.n_breach else "") + ")")
         return (f"step {sim.step}  t+ {sim.t_plus:.4f}  dt {sim.dt:.3g} ({sim.dt_limit})  "
                 f"{rate:.3g} particle-steps/s  ETA {hms(eta)}{extra}")
     return line

@@ -178,3 +178,68 @@ def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_th
     assert n == b.n_owned
     for name in ("id", "x", "v", "rho", "acc", "acc_tv"):
         assert np.array_equal(getattr(a, name)[:n], getattr(b, name)[:n]), name
+
+
+def test_the_schedule_measures_the_coarse_particles_closing_in_on_the_interface():
+    """The approach the band's schedule sums at a build (Simulation.
+    _coarse_interface_approach): the largest displacement of a masked particle
+    plus the largest of a coarse one, by the minimum image; a fine particle
+    outside the mask (a relaxation's moves at the band's edge) does not count."""
+    from ..helpers import ADAPTIVE_DROP, make_sim
+    _, sim = make_sim(ADAPTIVE_DROP)
+    p, n, h, L = sim.parts, sim.parts.n_owned, sim.case.derived.h, sim.case.derived.L
+    p.x_build = p.x[:n].copy()
+    fine = np.flatnonzero(p.level[:n] == 0)
+    coarse = np.flatnonzero(p.level[:n] == 1)
+    p.x[coarse[0], 0] += 0.3 * h
+    p.x[fine[0], 1] += 0.2 * h
+    p.x[fine[1], 0] += 0.5 * h - L          # wrapped by a build: the minimum image
+    every_fine = p.level[:n] == 0
+    assert sim._coarse_interface_approach(every_fine) == pytest.approx(0.8 * h, rel=1e-9)
+    only = np.zeros(n, bool)
+    only[fine[0]] = True
+    assert sim._coarse_interface_approach(only) == pytest.approx(0.5 * h, rel=1e-9)
+    assert sim._coarse_interface_approach(np.zeros(n, bool)) == pytest.approx(0.3 * h, rel=1e-9)
+
+
+def test_the_band_at_its_own_schedule_keeps_the_coarse_particles_out_of_the_interface_support():
+    """The moving drop at the shipped schedule (not every build): it adapts,
+    splits, and no coarse particle is ever found within an interface particle's
+    widest support (k + 1) h at an adaptation (``n_breach``), the relaxations'
+    moves not counting towards the next adaptation."""
+    from ..helpers import ADAPTIVE_DROP, make_sim
+    _, sim = make_sim(ADAPTIVE_DROP)
+    r = sim.refinement
+    assert r.every > 0
+    sim.forces()
+    adapted = 0
+    due = r.due
+    def counting(approach):
+        nonlocal adapted
+        out = due(approach)
+        adapted += out
+        return out
+    r.due = counting
+    for _ in range(600):
+        sim.advance(sim.global_dt()[0])
+    print(f"t {sim.t:.4f}, adaptations {adapted}, split {r.n_split}, merged {r.n_merged}, breaches {r.n_breach}, "
+          f"relaxation evaluations {sim.relax_evaluations}")
+    assert adapted >= 2 and r.n_split + r.n_merged > 0
+    assert r.n_breach == 0
+
+
+def test_a_coarse_particle_inside_the_interface_support_is_counted_and_split():
+    """The breach counter: a coarse particle moved beside an interface particle
+    (within its widest support (k + 1) h) is counted at the adaptation and split."""
+    from ..helpers import ADAPTIVE_DROP, make_sim
+    _, sim = make_sim(ADAPTIVE_DROP)
+    sim.forces()
+    r, p, n = sim.refinement, sim.parts, sim.parts.n_owned
+    interface = r.interface_particles(sim.slabs, p)
+    target = np.flatnonzero(interface & (p.phase[:n] == 0))[0]
+    coarse = np.flatnonzero(p.level[:n] == 1)[0]
+    moved_id = p.id[coarse]
+    p.x[coarse] = p.x[target] + np.r_[0.5 * r.support, 0.0]
+    r.adapt(sim.slabs, p)
+    assert r.n_breach == 1
+    assert moved_id in p.id[:p.n_owned] and p.level[:p.n_owned][p.id[:p.n_owned] == moved_id][0] == 0
