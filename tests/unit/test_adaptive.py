@@ -222,8 +222,8 @@ def test_the_band_at_its_own_schedule_keeps_the_coarse_particles_out_of_the_inte
     r.due = counting
     for _ in range(600):
         sim.advance(sim.global_dt()[0])
-    print(f"t {sim.t:.4f}, adaptations {adapted}, split {r.n_split}, merged {r.n_merged}, breaches {r.n_breach}, "
-          f"relaxation evaluations {sim.relax_evaluations}")
+    print(f"t {sim.t:.4f}, adaptations {adapted}, split {r.n_split}, merged {r.n_merged}, "
+          f"breaches {r.n_breach}, relaxation evaluations {sim.relax_evaluations}")
     assert adapted >= 2 and r.n_split + r.n_merged > 0
     assert r.n_breach == 0
 
