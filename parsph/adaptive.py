@@ -1,8 +1,11 @@
 """Refinement that follows the interface (``resolution.fine_zone: interface``).
 
 docs/method.md, "Refinement that follows the interface". At a neighbour build
-that the skin makes due, once the particles may have closed in on the band's
-edge by half its slack (``due``), after the migration and the new ghosts, every
+that the skin makes due, once the coarse particles may have closed in on the
+interface by half the band's slack (``due``: the largest displacement of a fine
+particle plus that of a coarse one, summed over the builds; a relaxation's moves
+count only where they move an interface particle), after the migration and the
+new ghosts, every
 rank marks its interface particles (a particle of the other phase within
 2 h), gathers their positions from all ranks and then
 

@@ -1,0 +1,52 @@
+"""The band's schedule (``resolution.fine_zone: interface``): the shipped one,
+the coarse particles' approach to the interface, against the list's travel
+(the two largest displacements of all, the relaxations' moves counted), from
+one checkpoint of a two-size run, one after the other in one invocation, one
+process:
+
+    NUMBA_NUM_THREADS=1 python benchmarks/band_schedule.py CHECKPOINT [steps]
+
+Each continues ``steps`` (default 150) steps after three warm-up steps and
+prints its wall, neighbour builds, relaxation evaluations, splits and the
+coarse particles found inside an interface particle's support (docs/method.md,
+"Refinement that follows the interface").
+"""
+import sys
+import time
+
+from mpi4py import MPI
+
+from parsph.case import Case
+from parsph.decomposition.slabs import Slabs
+from parsph.io import checkpoint
+from parsph.simulation import Simulation
+
+
+def run(path, steps, schedule):
+    init, state = checkpoint.read_share(path, MPI.COMM_SELF)
+    case = Case.from_stored(state["case"])
+    sim = Simulation(case, Slabs(MPI.COMM_SELF, case), init=init, state=state)
+    if schedule == "travel":     # the list's travel at every build, a relaxation's too
+        sim._coarse_interface_approach = lambda interface: sim.travel
+    sim.forces()
+    for _ in range(3):
+        sim.advance(sim.global_dt()[0])
+    r = sim.refinement
+    builds, evals, split, t0 = sim.n_builds, sim.relax_evaluations, r.n_split, time.perf_counter()
+    for _ in range(steps):
+        sim.advance(sim.global_dt()[0])
+    wall = time.perf_counter() - t0
+    print(f"{schedule:>9}: {steps} steps in {wall:.1f} s, {sim.n_builds - builds} builds, "
+          f"{sim.relax_evaluations - evals} relaxation evaluations, {r.n_split - split} splits, "
+          f"coarse inside the support {r.n_breach} (t+ {sim.t_plus:.4f})", flush=True)
+
+
+def main():
+    path = sys.argv[1]
+    steps = int(sys.argv[2]) if len(sys.argv) > 2 else 150
+    for schedule in ("approach", "travel"):
+        run(path, steps, schedule)
+
+
+if __name__ == "__main__":
+    main()
