@@ -1,15 +1,17 @@
-"""The band's schedule (``resolution.fine_zone: interface``): the shipped one,
-the coarse particles' approach to the interface, against the list's travel
-(the two largest displacements of all, the relaxations' moves counted), from
-one checkpoint of a two-size run, one after the other in one invocation, one
-process:
+"""The band following the interface (``resolution.fine_zone: interface``) from
+one checkpoint of a two-size run, variants one after the other in one
+invocation, one process:
 
-    NUMBA_NUM_THREADS=1 python benchmarks/band_schedule.py CHECKPOINT [steps]
+    NUMBA_NUM_THREADS=1 python benchmarks/band_schedule.py CHECKPOINT [steps] [VARIANTS]
 
-Each continues ``steps`` (default 150) steps after three warm-up steps and
-prints its wall, neighbour builds, relaxation evaluations, splits and the
-coarse particles found inside an interface particle's support (docs/method.md,
-"Refinement that follows the interface").
+VARIANTS (comma-separated, default all): ``shipped``; ``travel``, the schedule
+by the list's travel (the two largest displacements of all, the relaxations'
+moves counted) instead of the coarse particles' approach to the interface;
+``usual-skin``, the relaxations' lists at the usual skin instead of
+``simulation.RELAX_SKIN_OVER_H``. Each continues ``steps`` (default 150) steps
+after three warm-up steps and prints its wall, neighbour builds, relaxation
+evaluations, splits and the coarse particles found inside an interface
+particle's support (docs/method.md, "Refinement that follows the interface").
 """
 import sys
 import time
@@ -22,12 +24,17 @@ from parsph.io import checkpoint
 from parsph.simulation import Simulation
 
 
-def run(path, steps, schedule):
+VARIANTS = ("shipped", "travel", "usual-skin")
+
+
+def run(path, steps, variant):
     init, state = checkpoint.read_share(path, MPI.COMM_SELF)
     case = Case.from_stored(state["case"])
     sim = Simulation(case, Slabs(MPI.COMM_SELF, case), init=init, state=state)
-    if schedule == "travel":     # the list's travel at every build, a relaxation's too
+    if variant == "travel":     # the list's travel at every build, a relaxation's too
         sim._coarse_interface_approach = lambda interface: sim.travel
+    elif variant == "usual-skin":
+        sim.relax_skin = sim.skin
     sim.forces()
     for _ in range(3):
         sim.advance(sim.global_dt()[0])
@@ -36,7 +43,7 @@ def run(path, steps, schedule):
     for _ in range(steps):
         sim.advance(sim.global_dt()[0])
     wall = time.perf_counter() - t0
-    print(f"{schedule:>9}: {steps} steps in {wall:.1f} s, {sim.n_builds - builds} builds, "
+    print(f"{variant:>10}: {steps} steps in {wall:.1f} s, {sim.n_builds - builds} builds, "
           f"{sim.relax_evaluations - evals} relaxation evaluations, {r.n_split - split} splits, "
           f"coarse inside the support {r.n_breach} (t+ {sim.t_plus:.4f})", flush=True)
 
@@ -44,8 +51,11 @@ def run(path, steps, schedule):
 def main():
     path = sys.argv[1]
     steps = int(sys.argv[2]) if len(sys.argv) > 2 else 150
-    for schedule in ("approach", "travel"):
-        run(path, steps, schedule)
+    variants = sys.argv[3].split(",") if len(sys.argv) > 3 else VARIANTS
+    for variant in variants:
+        if variant not in VARIANTS:
+            raise SystemExit(f"variant {variant!r}: one of {', '.join(VARIANTS)}")
+        run(path, steps, variant)
 
 
 if __name__ == "__main__":

@@ -33,6 +33,12 @@ SETTLE_MAX_ITERATIONS = 1000
 RELAX_ITERATIONS = 200
 RELAX_STALL = 50
 RELAX_TOL = 0.5
+# the skin, in h, of the lists a relaxation of new particles builds for the pairs
+# with a fine particle (at most (k - 1) h + the usual skin, which the halo holds):
+# its new particles move 0.2-0.5 h, so with the usual 0.3 h it rebuilt the lists
+# two to four times, each with a full evaluation; the pairs of two coarse
+# particles keep the usual skin
+RELAX_SKIN_OVER_H = 0.6
 # seconds of wall between the progress lines of the two-size start's settle
 SETTLE_PROGRESS_SECONDS = 30.0
 
@@ -69,6 +75,11 @@ class Simulation:
         # many rebuilds as with the usual 2 max |dx| >= skin.
         self.skin = case.derived.skin
         self.travel = math.inf
+        # the skin of the current list's pairs with a fine particle (a relaxation's
+        # lists are wider: relax_skin) and, while it is wider, the travel of the
+        # coarse particles, whose pairs among themselves keep the usual skin
+        self.list_skin = self.skin
+        self.coarse_travel = 0.0
         self.nbr = None
         self.n_builds = 0
         self.timers = {"neighbours": 0.0, "stages": 0.0, "halo": 0.0, "update": 0.0}
@@ -84,9 +95,15 @@ class Simulation:
         self.refinement = (InterfaceRefinement(case, state)
                            if self.pipeline.multires and case.resolution.fine_zone == "interface"
                            else None)
+        d = case.derived
+        wide = min(RELAX_SKIN_OVER_H * d.h, (d.coarse_factor - 1) * d.h + self.skin)
+        self.relax_skin = max(self.skin, wide) if self.refinement is not None else self.skin
+        self._relaxing = False         # in a relaxation of new particles
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
             self.travel = float(state["travel"])
+            self.list_skin = float(state.get("list_skin", self.skin))
+            self.coarse_travel = float(state.get("coarse_travel", 0.0))
             self.n_out = int(state["n_out"])
             self.force_rebuild = True
         self.settle = None
@@ -173,8 +190,7 @@ class Simulation:
             w[band] = damping * w[band] + dt * p.acc[:n][band]
             w[~band] = 0.0
             p.x[:n] += dt * w
-            top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n], p.x_build)))
-            self.travel = float(top[-1] + top[-2])
+            self._measure_travel()
         # the scene's velocities back (by id if a build reordered or migrated them);
         # the next force evaluation refreshes the ghosts' and the accelerations
         n = p.n_owned
@@ -217,7 +233,8 @@ class Simulation:
                 "time": self.t, "t_plus": self.t / self.case.derived.t_c, "dim": self.case.dim,
                 "case": self.case.to_yaml(),
                 **({} if self.refinement is None else
-                   {**self.refinement.loop_state(), "relax_evaluations": self.relax_evaluations})}
+                   {**self.refinement.loop_state(), "relax_evaluations": self.relax_evaluations,
+                    "list_skin": self.list_skin, "coarse_travel": self.coarse_travel})}
 
     # -- one force evaluation ------------------------------------------------------------
     def _pair_work(self):
@@ -236,7 +253,7 @@ class Simulation:
         refresh of the ghosts; ``relax`` and ``moving`` as in
         :meth:`parsph.stages.Pipeline.compute` (ignored after a build)."""
         s, p = self.slabs, self.parts
-        due = self.travel >= self.skin
+        due = self.travel >= self.list_skin or self.coarse_travel >= self.skin
         # a restart whose first step is a build step anyway builds as the uninterrupted run does
         forced = self.force_rebuild and not due
         rebuild = forced or due
@@ -270,8 +287,12 @@ class Simulation:
             if self.pipeline.multires:     # two sizes: each pair to h_a + h_b + skin
                 self.pipeline._stale = True
                 h, _ = self.pipeline.sizes(p)
+                if not forced:      # a restart rebuilds the list of the checkpoint's skin
+                    self.list_skin = (self.relax_skin if self._relaxing or self.relax_new is not None
+                                      else self.skin)
                 self.nbr = build_neighbour_list_multires(p.x, h, p.n_owned, lo, length, periodic,
-                                                         ids=p.id, skin=self.skin, reach="pair")
+                                                         ids=p.id, skin=self.list_skin, reach="pair",
+                                                         skin_large=self.skin)
             else:
                 self.nbr = build_neighbour_list(p.x, p.n_owned, lo, length, periodic,
                                                 self.support + self.skin, ids=p.id)
@@ -284,7 +305,7 @@ class Simulation:
                 p.x_build = built
                 s.refresh(p, ["x"])
             else:
-                self.travel = 0.0
+                self.travel = self.coarse_travel = 0.0
                 p.x_build = p.x[:p.n_owned].copy()
             self.n_builds += 1
         self.force_rebuild = False
@@ -330,6 +351,18 @@ class Simulation:
             self.n_global = self.slabs.total(self.parts.n_owned)
             self.relax_new = self.refinement.new_ids
 
+    def _measure_travel(self):
+        """The list's travel since its build: the two largest displacements
+        (global), and while the list is a relaxation's wide one the two largest
+        of the coarse particles, whose pairs among themselves keep the usual skin."""
+        p, n = self.parts, self.parts.n_owned
+        top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n], p.x_build)))
+        self.travel = float(top[-1] + top[-2])
+        if self.list_skin > self.skin:
+            c = p.level[:n] != 0
+            top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n][c], p.x_build[c])))
+            self.coarse_travel = float(top[-1] + top[-2])
+
     def _relax_new_particles(self):
         """The new particles of a split or merge move to rest among their
         neighbours before the step goes on (at most ``RELAX_ITERATIONS`` force
@@ -337,12 +370,14 @@ class Simulation:
         "Refinement that follows the interface")."""
         new, self.relax_new = self.relax_new, None
         self.refinement.active = False
+        self._relaxing = True
         dt0 = self.health.dt0
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target,
                                       keep_csf=True, subset=True)
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
+        self._relaxing = False
         self.forces()
         self.relax_evaluations += self.last_relax[0] + 1
         self.health.dt0 = dt0
@@ -395,9 +430,7 @@ class Simulation:
             drift_transport(p.x[:n], p.v[:n], p.acc_tv[:n], dt)
         else:
             drift(p.x[:n], p.v[:n], dt)
-        # the two largest displacements since the last neighbour build (global)
-        top = np.sort(self.slabs.allgather(two_largest_displacements(p.x[:n], p.x_build)))
-        self.travel = float(top[-1] + top[-2])
+        self._measure_travel()
         self.timers["update"] += time.perf_counter() - t0
         self.forces()
         if self.relax_new is not None:

@@ -41,12 +41,13 @@ ADAPTIVE_DROP = {"scene": "drop", "dim": 2,
 
 
 # The same in 3D at L/h 16 (the band 0.25 is the smallest the coarse support
-# allows): 20 steps narrowed to 0.1 (fine gas merges), then 10 widened (coarse
-# particles split), a neighbour build falling in each.
+# allows): 20 steps narrowed to 0.1 (fine gas merges), then 30 widened (coarse
+# particles split; the merges' relaxation builds a wide list, so the next build
+# falls some 25 steps later).
 ADAPTIVE_DROP_3D = {**ADAPTIVE_DROP, "dim": 3,
                     "resolution": {**ADAPTIVE_DROP["resolution"], "L_over_h": 16, "h_over_dr": 1.5},
                     "drop": {"radius": 0.2, "velocity": [20.0, 0.0, 0.0]}}
-ADAPTIVE_DROP_3D_RUN = {"raw": ADAPTIVE_DROP_3D, "narrow": 0.1, "narrow_steps": 20, "wide_steps": 10}
+ADAPTIVE_DROP_3D_RUN = {"raw": ADAPTIVE_DROP_3D, "narrow": 0.1, "narrow_steps": 20, "wide_steps": 30}
 
 
 def _totals(sim):

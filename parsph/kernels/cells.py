@@ -647,14 +647,16 @@ def _packed(kept, start, scratch):
     return offsets, nbr
 
 
-def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
+def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin, skin_large=None):
     """Lists to h_a + h_b + skin from two builds (``reach="pair"``), each to the
     pairs' own reach: every pair with a particle of the smallest size from cells
     at h_min + h_max + skin, and the larger particles among themselves from
     cells at 2 h_max + skin; a larger particle's two rows merged in id order.
     With most particles of the smallest size this is a fraction of one build at
     2 h_max + skin for all ((3/4)^D of the candidates with two sizes a factor 2
-    apart), and no candidate is looked at twice."""
+    apart), and no candidate is looked at twice. ``skin_large``: the skin of the
+    pairs of two larger particles (default ``skin``)."""
+    skin_large = skin if skin_large is None else skin_large
     h_small, h_max = float(h.min()), float(h.max())
     margin = 1.0 + 1e-9        # the cells a hair above the largest reach
     off_a, nbr_a = build_neighbour_list(xs, n_owned, lo, length, periodic,
@@ -664,8 +666,8 @@ def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
     large = np.flatnonzero(h > h_small)          # owned first: indices below n_owned
     n_own_b = int(np.searchsorted(large, n_owned))
     off_b, nbr_b = build_neighbour_list(np.ascontiguousarray(xs[large]), n_own_b, lo, length, periodic,
-                                        (2.0 * h_max + skin) * margin, ids=key[large],
-                                        h=h[large], pair_skin=skin)
+                                        (2.0 * h_max + skin_large) * margin, ids=key[large],
+                                        h=h[large], pair_skin=skin_large)
     nbr_b = large[nbr_b].astype(np.int32)
     row_b = np.full(n_owned, -1, np.int64)
     row_b[large[:n_own_b]] = np.arange(n_own_b)
@@ -679,7 +681,7 @@ def _split_pair_list(xs, h, n_owned, lo, length, periodic, ids, skin):
 
 
 def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None, skin=0.0,
-                                  reach="gather", split=True):
+                                  reach="gather", split=True, skin_large=None):
     """Neighbour list (CSR) of owned particles with per-particle smoothing lengths ``h``
     (ghosts included): all b with |r_ab| < 2 max(h_a, h_b) + skin (``reach="gather"``,
     what :func:`parsph.kernels.multires.make_density_multires` with the particle's own
@@ -687,7 +689,10 @@ def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None,
     the pair kernel). Self included; each list ordered by ``ids`` like
     :func:`build_neighbour_list`, whose cells, sized by the largest reach
     2 max(h) + skin, give the candidates (``reach="pair"`` with sizes and ``split``:
-    two builds, :func:`_split_pair_list`, the same lists).
+    two builds, :func:`_split_pair_list`, the same lists). ``skin_large`` (two
+    builds only; one build takes ``skin`` for every pair, a superset): the skin
+    of the pairs of two particles larger than the smallest (a relaxation's wide
+    list keeps the usual skin there).
     """
     if reach not in ("gather", "pair"):
         raise ValueError(f"reach must be 'gather' or 'pair', got {reach!r}")
@@ -698,7 +703,7 @@ def build_neighbour_list_multires(x, h, n_owned, lo, length, periodic, ids=None,
     periodic = np.asarray(periodic, np.bool_)
     if split and reach == "pair" and len(h) and h.min() < h.max():
         return _split_pair_list(np.ascontiguousarray(x, np.float64), h, n_owned, lo, length,
-                                periodic, ids, skin)
+                                periodic, ids, skin, skin_large)
     # a hair above the largest reach: the candidates' test and the filter's
     # separation round differently, and the filter decides
     support = (2.0 * float(h.max()) + skin) * (1.0 + 1e-9)
