@@ -23,7 +23,6 @@ from parsph.decomposition.slabs import Slabs
 from parsph.io import checkpoint
 from parsph.simulation import Simulation
 
-
 VARIANTS = ("shipped", "travel", "usual-skin")
 
 
