@@ -17,19 +17,13 @@ import sys
 import time
 
 from mpi4py import MPI
-
-from parsph.case import Case
-from parsph.decomposition.slabs import Slabs
-from parsph.io import checkpoint
-from parsph.simulation import Simulation
+from throughput import load
 
 VARIANTS = ("shipped", "travel", "usual-skin")
 
 
 def run(path, steps, variant):
-    init, state = checkpoint.read_share(path, MPI.COMM_SELF)
-    case = Case.from_stored(state["case"])
-    sim = Simulation(case, Slabs(MPI.COMM_SELF, case), init=init, state=state)
+    sim = load(MPI.COMM_SELF, None, path)
     if variant == "travel":     # the list's travel at every build, a relaxation's too
         sim._coarse_interface_approach = lambda interface: sim.travel
     elif variant == "usual-skin":

@@ -94,14 +94,12 @@ class InterfaceRefinement:
         return any_within(p.x[:n], self.interface_reach, p.x, lo, length, periodic,
                           tag_q=p.phase[:n], tag_t=p.phase)
 
-    def adapt(self, slabs, parts, interface=None):
+    def adapt(self, slabs, parts):
         """Split and merge this rank's owned particles (ghosts present, positions
-        wrapped; ``interface``: :meth:`interface_particles`, found here if None).
-        Returns the global (particles split, groups merged); the caller rebuilds
-        the ghosts when either is non-zero."""
+        wrapped). Returns the global (particles split, groups merged); the caller
+        rebuilds the ghosts when either is non-zero."""
         p, n, dim = parts, parts.n_owned, self.dim
-        if interface is None:
-            interface = self.interface_particles(slabs, parts)
+        interface = self.interface_particles(slabs, parts)
         targets = np.concatenate([t.reshape(-1, dim) for t in
                                   slabs.allgather_objects(p.x[:n][interface])])
         level = p.level[:n]

@@ -98,7 +98,9 @@ class Simulation:
         d = case.derived
         wide = min(RELAX_SKIN_OVER_H * d.h, (d.coarse_factor - 1) * d.h + self.skin)
         self.relax_skin = max(self.skin, wide) if self.refinement is not None else self.skin
-        self._relaxing = False         # in a relaxation of new particles
+        # from a split or merge to the end of the new particles' relaxation: the
+        # lists built meanwhile take relax_skin
+        self._wide_lists = False
         if state is not None:          # a restart: the loop state of the checkpoint
             self.t, self.step = float(state["t"]), int(state["step"])
             self.travel = float(state["travel"])
@@ -288,8 +290,7 @@ class Simulation:
                 self.pipeline._stale = True
                 h, _ = self.pipeline.sizes(p)
                 if not forced:      # a restart rebuilds the list of the checkpoint's skin
-                    self.list_skin = (self.relax_skin if self._relaxing or self.relax_new is not None
-                                      else self.skin)
+                    self.list_skin = self.relax_skin if self._wide_lists else self.skin
                 self.nbr = build_neighbour_list_multires(p.x, h, p.n_owned, lo, length, periodic,
                                                          ids=p.id, skin=self.list_skin, reach="pair",
                                                          skin_large=self.skin)
@@ -350,6 +351,7 @@ class Simulation:
             self.slabs.rebuild(self.parts, rebalance=False)
             self.n_global = self.slabs.total(self.parts.n_owned)
             self.relax_new = self.refinement.new_ids
+            self._wide_lists = True
 
     def _measure_travel(self):
         """The list's travel since its build: the two largest displacements
@@ -370,14 +372,13 @@ class Simulation:
         "Refinement that follows the interface")."""
         new, self.relax_new = self.relax_new, None
         self.refinement.active = False
-        self._relaxing = True
         dt0 = self.health.dt0
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target,
                                       keep_csf=True, subset=True)
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
-        self._relaxing = False
+        self._wide_lists = False
         self.forces()
         self.relax_evaluations += self.last_relax[0] + 1
         self.health.dt0 = dt0
