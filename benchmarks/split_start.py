@@ -10,8 +10,11 @@ settled start to ``t_plus`` (default 0.4), one process, each variant after the
 other in one invocation. For every relaxation it records the density errors
 the new particles and their neighbours start with and the evaluations it takes;
 it prints the medians over the run. VARIANTS (comma-separated, default
-``shipped``): ``shipped``; ``spread-S``, the children on the fine sites of
-their cell spread S times further from the parent; ``damping-D``, the
+``shipped``): ``shipped``; ``child-h-S``, the children starting at S times
+the fine h (1: the fine h at once; the shipped ``adaptive.CHILD_H_START``
+1.75), shrinking to it over ``adaptive.CHILD_H_STEPS`` steps; ``spread-S``,
+the children on the fine sites of their cell spread S times further from the
+parent; ``damping-D``, the
 relaxation's damping D instead of 0.9; ``dt-F``, the relaxation's time step F
 times its stable one.
 
@@ -31,6 +34,7 @@ from mpi4py import MPI
 
 import parsph.adaptive as adaptive
 import parsph.physics.refinement as refinement
+import parsph.simulation as simulation
 from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
 from parsph.kernels.wendland import normalisation, unit_kernel
@@ -84,10 +88,13 @@ def ideal():
 
 
 def run(t_plus, variant):
-    name, _, value = variant.partition("-")
+    name, _, value = variant.rpartition("-") if variant.startswith("child-h") else variant.partition("-")
     value = float(value) if value else None
     split, relax, global_dt = refinement.split, Simulation._relax, Simulation.global_dt
-    if name == "spread":
+    child_h = adaptive.CHILD_H_START
+    if name == "child-h":
+        adaptive.CHILD_H_START = simulation.CHILD_H_START = value
+    elif name == "spread":
         adaptive.split = lambda x, v, m, dim, k, dr: split(x, v, m, dim, k, dr * value)
     elif name == "damping":
         def _relax(self, moving, max_iterations, tol=None, damping=0.9, **kw):
@@ -101,7 +108,7 @@ def run(t_plus, variant):
             return (dt * value if not check and rows is not None else dt), limit
         Simulation.global_dt = _dt
     elif name != "shipped":
-        raise SystemExit(f"variant {variant!r}: shipped, spread-S, damping-D or dt-F")
+        raise SystemExit(f"variant {variant!r}: shipped, child-h-S, spread-S, damping-D or dt-F")
     try:
         case = build_case(COLUMN)
         sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
@@ -128,6 +135,7 @@ def run(t_plus, variant):
         wall = time.perf_counter() - t0
     finally:
         adaptive.split, Simulation._relax, Simulation.global_dt = split, relax, global_dt
+        adaptive.CHILD_H_START = simulation.CHILD_H_START = child_h
     s = 100 * np.median(np.array(starts), axis=0) if starts else np.zeros(4)
     print(f"{variant:>12}: {sim.step} steps, {sim.refinement.n_split} splits, {len(evaluations)} "
           f"relaxations, {sum(evaluations)} evaluations ({np.mean(evaluations):.1f} each); new "

@@ -59,7 +59,8 @@ def one_size(sim, rounds):
     ls = multires.ListState(h, phase, n, off, nbr)
     two = multires.make_density_multires(sim.case.dim, pair_density=True)
     theta_two = theta.copy()
-    args_two = (x, h, mass[phase], phase, ls.mixed, ls.rows, off, nbr, ls.longest, length, periodic,
+    args_two = (x, h, np.ones(len(x)), mass[phase], phase, ls.mixed, ls.rows, off, nbr, ls.longest,
+                length, periodic,
                 rho0, b, gamma, p_back, theta_two, volume.copy(), rho.copy(), p.copy(), it2.copy(),
                 pt2.copy(), ls.support_nbr, ls.n_support_nbr)
     t = _time([("one-size stage 1", fn, calls["args"]), ("two-size stage 1", two, args_two)], rounds)

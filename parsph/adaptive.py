@@ -34,6 +34,14 @@ from .kernels.proximity import any_within
 from .physics.refinement import coarse_cells, merge, merge_groups, split
 
 LIQUID = 1      # the scenes' phase tag of the liquid (the dense phase)
+# A split's children start at this h over the fine one and shrink to it, linearly,
+# over CHILD_H_STEPS steps: on the fine sites at the fine h they would meet their
+# neighbours 15-17 % denser than rho0 (the pair-kernel density beside a size
+# jump), at 1.75 h within 1-2 % (benchmarks/split_start.py --ideal); below 2 so
+# that h still tells a child (level 0, the fine reference volume) from a coarse
+# particle.
+CHILD_H_START = 1.75
+CHILD_H_STEPS = 500
 
 
 class InterfaceRefinement:
@@ -164,14 +172,16 @@ class InterfaceRefinement:
         j = np.tile(np.arange(size), len(rows))
         ids = np.where(j == 0, p.id[rows][parent],
                        self.next_id + rank[parent] * (size - 1) + j - 1)
-        return _carried(x_c, v_c, p.phase[rows][parent], np.zeros(len(x_c), np.int8), ids, dim)
+        return _carried(x_c, v_c, p.phase[rows][parent], np.zeros(len(x_c), np.int8), ids, dim,
+                        h_scale=CHILD_H_START)
 
 
-def _carried(x, v, phase, level, ids, dim):
+def _carried(x, v, phase, level, ids, dim, h_scale=1.0):
     """A block of new owned particles (particles.CARRIED): the accelerations are
     the next force evaluation's, which follows before they are read."""
     zeros = np.zeros((len(x), dim))
     return {"x": np.ascontiguousarray(x), "v": np.ascontiguousarray(v), "acc": zeros,
             "acc_tv": zeros.copy(), "phase": np.asarray(phase, np.int8),
             "level": np.asarray(level, np.int8), "id": np.asarray(ids, np.int64),
-            "x_build": np.ascontiguousarray(x).copy()}
+            "x_build": np.ascontiguousarray(x).copy(), "h_scale": np.full(len(x), h_scale),
+            "h_scale_build": np.full(len(x), h_scale)}

@@ -13,10 +13,15 @@ from numba import njit, prange
 # step's drift needs, like acc its kick
 # level: the particle's size, 0 the finest (h), 1 the coarse (coarse_factor h;
 # scenes/lattice.py); 0 everywhere in a run of one size
+# h_scale: the particle's h over its level's, 1 but for a split's children, whose
+# h shrinks step by step from CHILD_H_START to the fine one (adaptive.py);
+# h_scale_build its value at the last neighbour build, which the list and its
+# flags were made with (a restart rebuilds them from it, as from x_build)
 CARRIED = {"x": np.float64, "v": np.float64, "acc": np.float64, "acc_tv": np.float64,
-           "phase": np.int8, "level": np.int8, "id": np.int64, "x_build": np.float64}
+           "phase": np.int8, "level": np.int8, "id": np.int64, "x_build": np.float64,
+           "h_scale": np.float64, "h_scale_build": np.float64}
 # what a new ghost copies from its owner (the halo exchange at a rebuild)
-GHOST = ("x", "v", "phase", "level", "id")
+GHOST = ("x", "v", "phase", "level", "id", "h_scale", "h_scale_build")
 # fields recomputed every step by the stages
 # (moving: the particles a relaxation moves, for its evaluations between builds)
 # (volume = 1/theta, inv_theta2 = 1/theta^2 and p_over_theta2 = p/theta^2: per-particle factors of
@@ -75,7 +80,8 @@ def gather_rows(src, index, out, col, shift, shifted):
 class Particles:
     """Arrays of one rank's particles; ``n_owned`` first, then ghosts."""
 
-    def __init__(self, dim, x, v, phase, ids, acc=None, x_build=None, acc_tv=None, level=None):
+    def __init__(self, dim, x, v, phase, ids, acc=None, x_build=None, acc_tv=None, level=None,
+                 h_scale=None, h_scale_build=None):
         self.dim = dim
         self.n_owned = len(x)
         self.x = np.ascontiguousarray(x, np.float64)
@@ -84,6 +90,10 @@ class Particles:
         self.id = np.ascontiguousarray(ids, np.int64)
         self.level = (np.zeros(len(self.x), np.int8) if level is None
                       else np.ascontiguousarray(level, np.int8))
+        self.h_scale = (np.ones(len(self.x)) if h_scale is None
+                        else np.ascontiguousarray(h_scale, np.float64))
+        self.h_scale_build = (self.h_scale.copy() if h_scale_build is None
+                              else np.ascontiguousarray(h_scale_build, np.float64))
         self.acc = np.zeros_like(self.x) if acc is None else np.ascontiguousarray(acc, np.float64)
         self.acc_tv = (np.zeros_like(self.x) if acc_tv is None
                        else np.ascontiguousarray(acc_tv, np.float64))

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from . import faults
-from .adaptive import InterfaceRefinement
+from .adaptive import CHILD_H_START, CHILD_H_STEPS, InterfaceRefinement
 from .health import Health
 from .integrator import TimeStep, choose, drift, drift_transport, kick, max_norm, two_largest_displacements
 from .kernels.cells import build_neighbour_list, build_neighbour_list_multires
@@ -61,7 +61,8 @@ class Simulation:
             init = build_particles(case, slabs.x_lo, slabs.x_hi)
         self.parts = Particles(case.dim, init["x"], init["v"], init["phase"], init["id"],
                                acc=init.get("acc"), x_build=init.get("x_build"),
-                               acc_tv=init.get("acc_tv"), level=init.get("level"))
+                               acc_tv=init.get("acc_tv"), level=init.get("level"),
+                               h_scale=init.get("h_scale"), h_scale_build=init.get("h_scale_build"))
         self.n_global = slabs.total(self.parts.n_owned)
         self.t = 0.0
         self.step = 0
@@ -274,6 +275,7 @@ class Simulation:
         elif rebuild:
             r = self.refinement
             finite = math.isfinite(self.travel)
+            p.h_scale_build[:p.n_owned] = p.h_scale[:p.n_owned]     # the ghosts copy it
             s.rebuild(p, work=self._pair_work())
             if r is not None and finite:
                 if r.active:
@@ -288,7 +290,7 @@ class Simulation:
         if rebuild:
             if self.pipeline.multires:     # two sizes: each pair to h_a + h_b + skin
                 self.pipeline._stale = True
-                h, _ = self.pipeline.sizes(p)
+                h = self.pipeline.list_sizes(p)
                 if not forced:      # a restart rebuilds the list of the checkpoint's skin
                     self.list_skin = self.relax_skin if self._wide_lists else self.skin
                 self.nbr = build_neighbour_list_multires(p.x, h, p.n_owned, lo, length, periodic,
@@ -384,6 +386,15 @@ class Simulation:
         self.health.dt0 = dt0
         self.refinement.active = True
 
+    def _shrink_children(self):
+        """A split's children (``h_scale`` above 1, owned and ghosts alike) take
+        one step of their way from ``CHILD_H_START`` h to the fine h
+        (docs/method.md, "Refinement that follows the interface")."""
+        p = self.parts
+        rows = np.flatnonzero(p.h_scale > 1.0)
+        if len(rows):
+            self.pipeline.shrink(p, rows, (CHILD_H_START - 1.0) / CHILD_H_STEPS)
+
     def memory_bytes(self):
         """Bytes of this rank's arrays: the particles' fields (owned and ghosts)
         and the neighbour lists (the Verlet list and the support list of stage 1);
@@ -425,6 +436,8 @@ class Simulation:
         faults.at_step(self.slabs.rank, self.step, p)      # the test hook (off by default)
         t0 = time.perf_counter()
         n = p.n_owned
+        if self.refinement is not None:
+            self._shrink_children()
         kick(p.v[:n], p.acc[:n], 0.5 * dt)
         # wrapped into the box at the next rebuild
         if self.pipeline.transport:      # x moves with v~ = v + dt/2 a~ (physics/transport.py)
@@ -500,5 +513,5 @@ class Simulation:
             all_fields["color"] = p.color[:n]
         out = {k: v for k, v in all_fields.items() if k in self.case.output.fields}
         if self.pipeline.multires:      # each particle's size, for post and ParaView
-            out["h"] = self.pipeline.h_levels[p.level[:n]]
+            out["h"] = self.pipeline.h_levels[p.level[:n]] * p.h_scale[:n]
         return out

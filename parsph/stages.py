@@ -113,6 +113,9 @@ class Pipeline:
         d = case.derived
         assert not self.weighted, "two sizes with the density-weighted CSF"
         self.h_levels = np.array([d.h, d.coarse_factor * d.h])
+        # each level's reference volume in units of the finest one's (m / rho0 scales
+        # as dr^D): the pair factors' V0_b / V0_a, exact powers of two
+        self.v0_levels = np.array([1.0, float(d.coarse_factor ** case.dim)])
         # mass of a particle by (phase, level): rho0 / theta_lattice, and theta_lattice
         # scales as 1 / dr^D at a fixed h/dr
         self.mass_levels = np.array([[m, m * d.coarse_factor ** case.dim] for m in (d.mass_g, d.mass_l)])
@@ -126,18 +129,35 @@ class Pipeline:
         # start its pair sums are level there (docs/method.md, "Two sizes in a run")
         self._accel_mr = multires.make_accelerations_multires(case.dim, self.viscous, self.interface,
                                                               self.transport, tv_at_boundary=True)
-        self._h = self._m = None
+        self._h = self._m = self._v0 = None
         self._state = None              # multires.ListState of the current list
         self._relax_rows = None         # (list, moving mask, density rows, force rows)
 
     def sizes(self, parts):
         """(h, mass) of every particle (owned and ghosts) of a two-size run, from
-        its level and phase; recomputed once per neighbour build."""
+        its level, ``h_scale`` and phase; recomputed once per neighbour build
+        (and by :meth:`shrink` for the particles whose h shrinks)."""
         if self._h is None or len(self._h) != parts.n_total or self._stale:
-            self._h = self.h_levels[parts.level]
+            self._h = self.h_levels[parts.level] * parts.h_scale
+            self._v0 = self.v0_levels[parts.level]
             self._m = self.mass_levels[parts.phase, parts.level]
             self._stale = False
         return self._h, self._m
+
+    def list_sizes(self, parts):
+        """h of every particle at the last neighbour build (``h_scale_build``): what
+        the list and its flags (``multires.ListState``) are made with, so that a
+        restart's rebuild of the last list makes the same ones."""
+        return self.h_levels[parts.level] * parts.h_scale_build
+
+    def shrink(self, parts, rows, step):
+        """h_scale of the particles ``rows`` (owned and ghosts) ``step`` smaller, not
+        below 1, and their h with it. Their reference volume stays their level's, and
+        the list of the last build holds every pair of the smaller supports."""
+        hs = parts.h_scale
+        hs[rows] = np.maximum(hs[rows] - step, 1.0)
+        if self._h is not None and len(self._h) == parts.n_total:
+            self._h[rows] = self.h_levels[parts.level[rows]] * hs[rows]
 
     def particle_mass(self, phase, level):
         """Each particle's mass (the stats' kinetic energy and momentum)."""
@@ -158,16 +178,21 @@ class Pipeline:
         if new_list:
             self._list = idx
             self._stale = True
+            # the particles change only at a build (splits and merges), and the
+            # quantised global sum of their masses with them: summed again at each
+            # build, so a restart's rebuild of the last list sums the same set
+            self.m_total = None
         h, m = self.sizes(parts)
         if new_list:                    # once per build
-            self._state = multires.ListState(h, parts.phase, n, off, idx)
+            self._state = multires.ListState(self.list_sizes(parts), parts.phase, n, off, idx)
         ls = self._state
         if between and moving is not None:
             dens_rows, acc_rows = self._relaxation_rows(parts, off, idx, moving, refresh)
         else:
             dens_rows = acc_rows = ls.rows
-        self._density_mr(parts.x, h, m, parts.phase, ls.mixed, dens_rows, off, idx, ls.longest, length,
-                         periodic, self.rho0, self.b_coeff, self.gamma, self.p_back, parts.theta,
+        self._density_mr(parts.x, h, self._v0, m, parts.phase, ls.mixed, dens_rows, off, idx,
+                         ls.longest, length, periodic, self.rho0, self.b_coeff, self.gamma,
+                         self.p_back, parts.theta,
                          parts.volume, parts.rho, parts.p, parts.inv_theta2, parts.p_over_theta2,
                          ls.support_nbr, ls.n_support_nbr)
         sup = (off, ls.support_nbr, ls.n_support_nbr)
@@ -181,9 +206,9 @@ class Pipeline:
             refresh(["nhat", "mask"])
         else:
             refresh(["inv_theta2", "p_over_theta2"])
-        self._accel_mr(parts.x, parts.v, h, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
+        self._accel_mr(parts.x, parts.v, h, self._v0, m, parts.inv_theta2, parts.p_over_theta2, parts.phase,
                        ls.n_liquid, ls.mixed, acc_rows, *sup, ls.longest, length, periodic, 0.01,
-                       self.mu_ab, self.epsilon, self.tv_coef, self.h, self.w_dr_unit, parts.acc,
+                       self.mu_ab, self.epsilon, self.tv_coef, 1.0, self.w_dr_unit, parts.acc,
                        parts.acc_tv)
         if keep_csf:                # acc_st is 0 on the unmasked rows, as _csf_mr adds
             parts.acc[acc_rows] += parts.acc_st[acc_rows]

@@ -23,8 +23,9 @@ from . import communicator
 from .snapshot import write_snapshot
 
 # a checkpoint of a run without the transport velocity may lack acc_tv (zero
-# then), one written before particles had sizes its level (0: one size)
-REQUIRED = tuple(k for k in CARRIED if k not in ("acc_tv", "level"))
+# then), one written before particles had sizes its level (0: one size) and
+# h_scale and h_scale_build (1: every h its level's)
+REQUIRED = tuple(k for k in CARRIED if k not in ("acc_tv", "level", "h_scale", "h_scale_build"))
 
 log = logging.getLogger("parsph.checkpoint")
 

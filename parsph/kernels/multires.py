@@ -162,13 +162,14 @@ def _sum_wf(r2, ha, hb, inv_ha, c_a, own, dim3):
 
 @njit(inline="always", cache=True)
 def _other_size(h, nbr, k0, m, ha):
-    """The size of a's first listed neighbour of another size (h_a if none): with
-    two sizes, the one other size of every unequal pair in the row."""
+    """(h, row) of a's first listed neighbour of another size ((h_a, -1) if none):
+    with two sizes, the one other size of every unequal pair in the row."""
     for i in range(m):
-        hb = h[nbr[k0 + i]]
+        b = nbr[k0 + i]
+        hb = h[b]
         if hb != ha:
-            return hb
-    return ha
+            return hb, b
+    return ha, -1
 
 
 @njit(inline="always", cache=True)
@@ -220,7 +221,7 @@ def make_density_multires(dim, pair_density=False, scalar_rows=False):
     scalar = bool(scalar_rows)
 
     @njit(parallel=True, cache=True)
-    def density_multires(x, h, mass, phase, mixed, rows, offsets, nbr, longest, length, periodic,
+    def density_multires(x, h, v0, mass, phase, mixed, rows, offsets, nbr, longest, length, periodic,
                          rho0, b_coeff, gamma, p_back, theta, volume, rho, p, inv_theta2,
                          p_over_theta2, support_nbr, n_support_nbr):
         box = _image_box(length, periodic, dim3)
@@ -248,8 +249,8 @@ def make_density_multires(dim, pair_density=False, scalar_rows=False):
                     # two sizes: the kernel over the rows at h_a and (pair kernel) at
                     # h_ab of the other size, then the ordered sum picking per pair
                     _rows_w(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, dim3)
-                    h_o = _other_size(h, nbr, k0, m, ha)
-                    vr_o = volume_ratio(ha, h_o, dim3)
+                    h_o, b_o = _other_size(h, nbr, k0, m, ha)
+                    vr_o = volume_ratio(v0[a], v0[b_o])
                     if not own:
                         hab = 0.5 * (ha + h_o)
                         _rows_w_at(sr2, m, 1.0 / hab, normalisation_of_h(hab, dim3), sw_o)
@@ -263,7 +264,7 @@ def make_density_multires(dim, pair_density=False, scalar_rows=False):
                             s += vr_o * number_density_pair(sw[i] if own else sw_o[i])
                         else:
                             w = _sum_wf(r2, ha, hb, inv_ha, c_a, own, dim3)[0]
-                            s += volume_ratio(ha, hb, dim3) * number_density_pair(w)
+                            s += volume_ratio(v0[a], v0[b]) * number_density_pair(w)
                         hm = max(ha, hb)
                         support_nbr[j] = b
                         j += np.int64(r2 < 4.0 * hm * hm * _SUPPORT_MARGIN)
@@ -276,7 +277,7 @@ def make_density_multires(dim, pair_density=False, scalar_rows=False):
                         if hb == ha:
                             s += number_density_pair(w)
                         else:
-                            s += volume_ratio(ha, hb, dim3) * number_density_pair(w)
+                            s += volume_ratio(v0[a], v0[b]) * number_density_pair(w)
                         hm = max(ha, hb)
                         support_nbr[j] = b
                         j += np.int64(r2 < 4.0 * hm * hm * _SUPPORT_MARGIN)
@@ -365,9 +366,9 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
     scalar = bool(scalar_rows)
 
     @njit(parallel=True, cache=True)
-    def accelerations_multires(x, v, h, mass, inv_theta2, p_over_theta2, phase, n_liquid, mixed,
+    def accelerations_multires(x, v, h, v0, mass, inv_theta2, p_over_theta2, phase, n_liquid, mixed,
                                rows, offsets, nbr, n_support_nbr, longest, length, periodic,
-                               eta2_coef, mu_ab, epsilon, tv_coef, h_ref, w_dr_unit, acc, acc_tv):
+                               eta2_coef, mu_ab, epsilon, tv_coef, v0_ref, w_dr_unit, acc, acc_tv):
         box = _image_box(length, periodic, dim3)
         n_rows = rows.shape[0]
         for c in prange((n_rows + _CHUNK - 1) // _CHUNK):
@@ -429,11 +430,11 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
                         # the kernel over the rows at h_a and at h_ab of the other size
                         _rows_wf(x, a, nbr, k0, m, box, inv_ha, c_a, sx, sy, sz, sr2, sw, sf, dim3)
                         if mixed[a]:
-                            h_o = _other_size(h, nbr, k0, m, ha)
+                            h_o, b_o = _other_size(h, nbr, k0, m, ha)
                             hab_o = 0.5 * (ha + h_o)
                             c_ab_o = normalisation_of_h(hab_o, dim3)
                             _rows_wf_at(sr2, m, 1.0 / hab_o, c_ab_o, sw_o, sf_o)
-                            vr_ab_o, vr_ba_o = volume_ratio(ha, h_o, dim3), volume_ratio(h_o, ha, dim3)
+                            vr_ab_o, vr_ba_o = volume_ratio(v0[a], v0[b_o]), volume_ratio(v0[b_o], v0[a])
                             eta2_o, inv_wdr_o = eta2_coef * hab_o * hab_o, 1.0 / (c_ab_o * w_dr_unit)
                     for k in range(k0, k1):
                         b = nbr[k]
@@ -460,8 +461,8 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
                             hab = 0.5 * (ha + hb)
                             c_ab = normalisation_of_h(hab, dim3)
                             wab, fab = wf_of_r2(r2, 1.0 / hab, c_ab)
-                            ia, ib = pair_volume_factors(ita2, inv_theta2[b], ha, hb, dim3)
-                            pa, pb = pair_volume_factors(pta, p_over_theta2[b], ha, hb, dim3)
+                            ia, ib = pair_volume_factors(ita2, inv_theta2[b], v0[a], v0[b])
+                            pa, pb = pair_volume_factors(pta, p_over_theta2[b], v0[a], v0[b])
                             eta2, inv_wdr = eta2_coef * hab * hab, 1.0 / (c_ab * w_dr_unit)
                         coef = pressure_pair(pa, pb, fab)
                         if use_iface:
@@ -494,7 +495,7 @@ def make_accelerations_multires(dim, viscous, interface, transport=False, tv_at_
                     if dim3:
                         acc_tv[a, 2] = 0.0
                 elif use_tv:
-                    s = tv_coef * reference_scale(h_ref, ha, dim3)
+                    s = tv_coef * reference_scale(v0_ref, v0[a])
                     acc_tv[a, 0] = bx * s
                     acc_tv[a, 1] = by * s
                     if dim3:

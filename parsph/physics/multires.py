@@ -45,22 +45,22 @@ def pair_smoothing_length(h_a, h_b):
 
 
 @njit(inline="always", cache=True)
-def volume_ratio(h_a, h_b, dim3):
-    """V0_b / V0_a = (h_b / h_a)^D (same h/dr at every level); 1.0 exactly for h_a = h_b."""
-    q = h_b / h_a
-    return q * q * q if dim3 else q * q
+def volume_ratio(v0_a, v0_b):
+    """V0_b / V0_a from the two reference volumes (those of the particles' size
+    levels, in any common unit); 1.0 exactly for equal ones."""
+    return v0_b / v0_a
 
 
 @njit(inline="always", cache=True)
-def pair_volume_factors(f_a, f_b, h_a, h_b, dim3):
+def pair_volume_factors(f_a, f_b, v0_a, v0_b):
     """(f_a V0_b / V0_a, f_b V0_a / V0_b) for per-particle factors f = 1/theta^2 or
     p/theta^2: the two terms of the Hu & Adams factor with reference volumes (module
     doc). Swapping (a, b) swaps the two values bit for bit."""
-    return f_a * volume_ratio(h_a, h_b, dim3), f_b * volume_ratio(h_b, h_a, dim3)
+    return f_a * volume_ratio(v0_a, v0_b), f_b * volume_ratio(v0_b, v0_a)
 
 
 @njit(inline="always", cache=True)
-def reference_scale(h_ref, h_a, dim3):
-    """V0_ref / V0_a = (h_ref / h_a)^D: the transport velocity's factor
-    p_b theta0 / rho_ref (theta0 = 1/V0 of the size ``h_ref``) for particle a."""
-    return volume_ratio(h_a, h_ref, dim3)
+def reference_scale(v0_ref, v0_a):
+    """V0_ref / V0_a: the transport velocity's factor p_b theta0 / rho_ref
+    (theta0 = 1/V0 of the reference size) for particle a."""
+    return volume_ratio(v0_a, v0_ref)

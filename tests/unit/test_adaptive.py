@@ -243,3 +243,69 @@ def test_a_coarse_particle_inside_the_interface_support_is_counted_and_split():
     r.adapt(sim.slabs, p)
     assert r.n_breach == 1
     assert moved_id in p.id[:p.n_owned] and p.level[:p.n_owned][p.id[:p.n_owned] == moved_id][0] == 0
+
+
+def _first_children(monkeypatch, child_h):
+    """The density errors of the first split's children as they start (the drop of
+    helpers.adaptive_drop with the band widened at once, so that coarse particles
+    split and none merge), their children starting at ``child_h`` times the fine h;
+    and the Simulation, run on for CHILD_H_STEPS steps."""
+    from mpi4py import MPI
+
+    import parsph.adaptive as adaptive
+    import parsph.simulation as simulation
+    from parsph.case import build_case
+    from parsph.decomposition.slabs import Slabs
+    from parsph.simulation import Simulation
+
+    from ..helpers import ADAPTIVE_DROP
+
+    monkeypatch.setattr(adaptive, "CHILD_H_START", child_h)
+    monkeypatch.setattr(simulation, "CHILD_H_START", child_h)
+    case = build_case(ADAPTIVE_DROP)
+    sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+    r, h = sim.refinement, case.derived.h
+    r.every = 0.0
+    r.split_within, r.merge_beyond = 0.25 + 2 * h + r.dr_coarse, 1.0
+    sim.forces()
+    starts = []
+    relax_new = sim._relax_new_particles
+
+    def recorded():
+        p, n = sim.parts, sim.parts.n_owned
+        new = np.isin(p.id[:n], sim.relax_new) & (p.level[:n] == 0)
+        starts.append((p.rho[:n][new] / sim.pipeline.rho0[p.phase[:n][new]] - 1.0, p.id[:n][new]))
+        relax_new()
+    sim._relax_new_particles = recorded
+    while not starts:
+        sim.advance(sim.global_dt()[0])
+    return starts[0][0], starts[0][1], sim
+
+
+def test_a_split_s_children_start_near_rest_and_shrink_to_the_fine_h(monkeypatch):
+    """Children at 1.75 h start at most a fifth as far from rho0 as at the fine
+    h, and within 5 % (measured here: 4.1 % against 35.5 %; the column of
+    benchmarks/split_start.py 0.9-1.4 % against 16-21 %; the pair-kernel
+    density beside a size jump, ``--ideal``); their h_scale falls to 1 exactly
+    in CHILD_H_STEPS steps, and the pipeline's h is h_levels[level] h_scale."""
+    from parsph.adaptive import CHILD_H_STEPS
+
+    fine, _, _ = _first_children(monkeypatch, 1.0)
+    shipped, ids, sim = _first_children(monkeypatch, 1.75)
+    print(f"children start {100 * np.abs(shipped).max():.2f} % off rho0 at 1.75 h, "
+          f"{100 * np.abs(fine).max():.2f} % at the fine h ({len(shipped)} / {len(fine)})")
+    assert len(shipped) and len(fine)
+    assert np.abs(fine).max() > 0.10
+    assert np.abs(shipped).max() < min(0.2 * np.abs(fine).max(), 0.05)
+    p = sim.parts
+    np.testing.assert_array_equal(p.h_scale[np.isin(p.id, ids)], 1.75)
+    for _ in range(CHILD_H_STEPS + 1):
+        sim.advance(sim.global_dt()[0])
+    p = sim.parts
+    h, _ = sim.pipeline.sizes(p)
+    np.testing.assert_array_equal(h, sim.pipeline.h_levels[p.level] * p.h_scale)
+    # the first split's children have reached the fine h (none merged: merge_beyond 1)
+    first = np.isin(p.id, ids)
+    assert first.sum() >= len(ids)          # owned and ghost copies
+    np.testing.assert_array_equal(p.h_scale[first], 1.0)
+    assert p.h_scale.max() <= 1.75

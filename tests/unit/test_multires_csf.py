@@ -76,7 +76,8 @@ def _multires(dim, x, h, phase, pair_kernel=False, general=False):
     f["mask"] = np.zeros(n, np.bool_)
     ls = f["state"] = ListState(h, phase, n, off, nbr, general=general)
     sup = (off, ls.support_nbr, ls.n_support_nbr)
-    make_density_multires(dim)(x, h, mass, phase, ls.mixed, ls.rows, off, nbr, ls.longest, length, periodic,
+    make_density_multires(dim)(x, h, (h / h.min()) ** dim, mass, phase, ls.mixed, ls.rows, off, nbr,
+                               ls.longest, length, periodic,
                                RHO, B, GAMMA, 0.0, f["theta"], f["volume"], f["rho"], f["p"],
                                f["inv_theta2"], f["p_over_theta2"], ls.support_nbr, ls.n_support_nbr)
     make_colour_multires(dim)(x, h, phase, f["volume"], ls.n_liquid, n, *sup, length, periodic,

@@ -64,6 +64,11 @@ def _rest_masses(dim, h, rho0):
     return rho0 / np.array([theta[hh] for hh in h])
 
 
+def reference_volumes(h, dim):
+    """V0 in units of the finest, (h / h_min)^D: the same h/dr at every size here."""
+    return (h / h.min()) ** dim
+
+
 def _fields(n, dim):
     return {k: np.zeros(n) for k in ("theta", "volume", "rho", "p", "inv_theta2", "p_over_theta2")}
 
@@ -76,7 +81,8 @@ def _density(dim, x, h, mass, phase, nbr, length, periodic, rho0=(1.0, 1.0), b=(
     f = _fields(n, dim)
     ls = f["state"] = ListState(h, phase, n, nbr[0], nbr[1], general=general)
     make_density_multires(dim, pair_density, scalar_rows=general)(
-        x, h, mass, phase, ls.mixed, ls.rows, nbr[0], nbr[1], ls.longest, length, periodic,
+        x, h, reference_volumes(h, dim), mass, phase, ls.mixed, ls.rows, nbr[0], nbr[1], ls.longest,
+        length, periodic,
         np.array(rho0), np.array(b), np.array(gamma), 0.0, f["theta"], f["volume"], f["rho"], f["p"],
         f["inv_theta2"], f["p_over_theta2"], ls.support_nbr, ls.n_support_nbr)
     return f
@@ -93,9 +99,10 @@ def _accelerations(dim, x, v, h, mass, f, phase, nbr, length, periodic, viscous=
     w_dr_unit = unit_kernel(1.0 / H_OVER_DR) if w_dr_unit is None else w_dr_unit
     ls = f["state"]
     make_accelerations_multires(dim, viscous, interface, transport, scalar_rows=scalar)(
-        x, v, h, mass, f["inv_theta2"], f["p_over_theta2"], phase, ls.n_liquid, ls.mixed, ls.rows, nbr[0],
+        x, v, h, reference_volumes(h, dim), mass, f["inv_theta2"], f["p_over_theta2"], phase,
+        ls.n_liquid, ls.mixed, ls.rows, nbr[0],
         ls.support_nbr, ls.n_support_nbr, ls.longest, length, periodic, 0.01, mu_ab, epsilon, tv_coef,
-        h_ref, w_dr_unit, acc, acc_tv)
+        (h_ref / h.min()) ** dim, w_dr_unit, acc, acc_tv)
     return acc, acc_tv
 
 
