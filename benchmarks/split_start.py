@@ -1,22 +1,23 @@
 """How far from rest a split's children start, and what their relaxation costs
 (``resolution.fine_zone: interface``; docs/method.md, "Refinement that follows
-the interface", "New particles are not at rest"):
+the interface", "Children start at a larger h"):
 
-    NUMBA_NUM_THREADS=1 python benchmarks/split_start.py [t_plus] [VARIANTS]
+    NUMBA_NUM_THREADS=1 python benchmarks/split_start.py [t_plus] [VARIANTS] [--3d]
     python benchmarks/split_start.py --ideal
 
-The 2D column at L/h 32 with the band following the interface (0.15), from its
-settled start to ``t_plus`` (default 0.4), one process, each variant after the
-other in one invocation. For every relaxation it records the density errors
-the new particles and their neighbours start with and the evaluations it takes;
-it prints the medians over the run. VARIANTS (comma-separated, default
-``shipped``): ``shipped``; ``child-h-S``, the children starting at S times
-the fine h (1: the fine h at once; the shipped ``adaptive.CHILD_H_START``
-1.75), shrinking to it over ``adaptive.CHILD_H_STEPS`` steps; ``spread-S``,
-the children on the fine sites of their cell spread S times further from the
-parent; ``damping-D``, the
-relaxation's damping D instead of 0.9; ``dt-F``, the relaxation's time step F
-times its stable one.
+The 2D column at L/h 32 with the band following the interface (0.15) (``--3d``:
+the 3D column of cases/rp3d_L32.yaml at L/h 24, band 0.17, the smallest the
+coarse support allows), from its settled start to ``t_plus`` (default 0.4),
+one process, each variant after the other in one invocation. For every
+relaxation it records the density errors the new particles and their
+neighbours start with and the evaluations it takes; it prints the medians
+over the run, its wall and the gas's largest error. VARIANTS (comma-separated,
+default ``shipped``): ``shipped``; ``child-h-S``, the children starting at S
+times the fine h (1: the fine h at once; shipped: ``adaptive.CHILD_H_START``),
+shrinking to it over ``adaptive.CHILD_H_STEPS`` steps; ``spread-S``, the
+children on the fine sites of their cell spread S times further from the
+parent; ``damping-D``, the relaxation's damping D instead of 0.9; ``dt-F``,
+the relaxation's time step F times its stable one.
 
 ``--ideal``: the pair-kernel density (eq. 2.11 at h_ab) of a child on a
 perfect lattice, 2D (h/dr 2) and 3D (h/dr 1.5): its k^D siblings in a sea of
@@ -46,6 +47,12 @@ COLUMN = {"scene": "rayleigh_plateau", "dim": 2,
           "flow": {"We": 1.4, "Re": 18, "density_ratio": 1000, "viscosity_ratio": 100,
                    "epsilon": 0.0},
           "rayleigh_plateau": {"r0": 0.1, "u0": 1.0}}
+
+
+COLUMN_3D = {**COLUMN, "dim": 3,
+             "resolution": {**COLUMN["resolution"], "L_over_h": 24, "h_over_dr": 1.5,
+                            "fine_radius": 0.17},
+             "flow": {**COLUMN["flow"], "epsilon": 0.1}}
 
 
 def kernel(r, h, dim):
@@ -87,7 +94,7 @@ def ideal():
                   f"their coarse neighbour {100 * (rho_nb / uniform - 1):+.2f} % off rho0")
 
 
-def run(t_plus, variant):
+def run(t_plus, variant, raw=COLUMN):
     name, _, value = variant.rpartition("-") if variant.startswith("child-h") else variant.partition("-")
     value = float(value) if value else None
     split, relax, global_dt = refinement.split, Simulation._relax, Simulation.global_dt
@@ -110,7 +117,7 @@ def run(t_plus, variant):
     elif name != "shipped":
         raise SystemExit(f"variant {variant!r}: shipped, child-h-S, spread-S, damping-D or dt-F")
     try:
-        case = build_case(COLUMN)
+        case = build_case(raw)
         sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
         sim.settle_size_boundaries(progress=None)
         sim.forces()
@@ -137,10 +144,11 @@ def run(t_plus, variant):
         adaptive.split, Simulation._relax, Simulation.global_dt = split, relax, global_dt
         adaptive.CHILD_H_START = simulation.CHILD_H_START = child_h
     s = 100 * np.median(np.array(starts), axis=0) if starts else np.zeros(4)
-    print(f"{variant:>12}: {sim.step} steps, {sim.refinement.n_split} splits, {len(evaluations)} "
-          f"relaxations, {sum(evaluations)} evaluations ({np.mean(evaluations):.1f} each); new "
-          f"particles start {s[0]:+.1f} to {s[1]:+.1f} %, their neighbours {s[2]:+.1f} to "
-          f"{s[3]:+.1f} % (medians); the gas's largest error {100 * gas:.2f} %; {wall:.0f} s",
+    print(f"{variant:>12}: {sim.step} steps in {wall:.0f} s, {sim.refinement.n_split} splits, "
+          f"{len(evaluations)} relaxations, {sum(evaluations)} evaluations "
+          f"({np.mean(evaluations):.1f} each); new particles start {s[0]:+.1f} to {s[1]:+.1f} %, "
+          f"their neighbours {s[2]:+.1f} to {s[3]:+.1f} % (medians); "
+          f"the gas's largest error {100 * gas:.2f} %",
           flush=True)
 
 
@@ -148,9 +156,11 @@ def main():
     if "--ideal" in sys.argv:
         ideal()
         return
-    t_plus = float(sys.argv[1]) if len(sys.argv) > 1 else 0.4
-    for variant in (sys.argv[2].split(",") if len(sys.argv) > 2 else ["shipped"]):
-        run(t_plus, variant)
+    args = [a for a in sys.argv[1:] if a != "--3d"]
+    raw = COLUMN_3D if "--3d" in sys.argv else COLUMN
+    t_plus = float(args[0]) if args else 0.4
+    for variant in (args[1].split(",") if len(args) > 1 else ["shipped"]):
+        run(t_plus, variant, raw)
 
 
 if __name__ == "__main__":

@@ -35,12 +35,14 @@ from .physics.refinement import coarse_cells, merge, merge_groups, split
 
 LIQUID = 1      # the scenes' phase tag of the liquid (the dense phase)
 # A split's children start at this h over the fine one and shrink to it, linearly,
-# over CHILD_H_STEPS steps: on the fine sites at the fine h they would meet their
+# over CHILD_H_STEPS steps. At the fine h on the fine sites they meet their
 # neighbours 15-17 % denser than rho0 (the pair-kernel density beside a size
 # jump), at 1.75 h within 1-2 % (benchmarks/split_start.py --ideal); below 2 so
 # that h still tells a child (level 0, the fine reference volume) from a coarse
-# particle.
-CHILD_H_START = 1.75
+# particle. 1: the fine h at once, the default, since at 1.75 the 2D column's
+# run cost 1.2-1.5x and its gas error was no lower (docs/method.md, "Children
+# at a larger h").
+CHILD_H_START = 1.0
 CHILD_H_STEPS = 500
 
 

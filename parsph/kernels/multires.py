@@ -3,7 +3,8 @@
 The forms are in :mod:`parsph.physics.multires`: each particle a carries ``h[a]``
 and ``mass[a]``; the sums take the particle's own h or (``pair_density``,
 ``pair_kernel``: what the solver runs) the pair kernel W(r, h_ab), h_ab =
-(h_a + h_b) / 2, with the volume ratio V0_b / V0_a = (h_b / h_a)^D; the pair
+(h_a + h_b) / 2, with the volume ratio V0_b / V0_a from ``v0`` (each particle's
+level's reference volume, exact powers of two between levels); the pair
 forces take W(r, h_ab) and the Hu & Adams factors with reference volumes, so
 each pair's scalar is symmetric in (a, b) to the bit and momentum is conserved
 to round-off with mixed sizes.

@@ -1,14 +1,13 @@
 """Pair terms with particles of different sizes (issue 31; docs/method.md,
 "Multi-resolution pair terms (kernels)").
 
-Each particle a carries its own smoothing length h_a and mass m_a, with the
-same h/dr at every size level, so its reference volume (its volume at rest on
-its own lattice) is V0_a = 1/theta_lattice(h_a) ∝ h_a^D and
-
-    V0_b / V0_a = (h_b / h_a)^D                                   (ratio)
-
-needs no table of levels. The forms (all reduce to today's, operation for
-operation, when every h is equal: the ratio is then 1.0 exactly):
+Each particle a carries its own smoothing length h_a, mass m_a and reference
+volume V0_a (its volume at rest on its own lattice, that of its size level:
+1/theta_lattice ∝ dr^D at the same h/dr on every level). A split's child
+carries an h between its level's and the coarse one for a while, with its
+level's V0, so the ratio V0_b / V0_a comes from the particles' V0, not from
+their h. The forms (all reduce to today's, operation for operation, when
+every particle has one size: the ratio is then 1.0 exactly):
 
 * Density (gather, the particle's own h, as SPHinXsys'
   ``DensitySummation<Inner<AdaptiveSmoothingLength>>``):
