@@ -35,7 +35,6 @@ from mpi4py import MPI
 
 import parsph.adaptive as adaptive
 import parsph.physics.refinement as refinement
-import parsph.simulation as simulation
 from parsph.case import build_case
 from parsph.decomposition.slabs import Slabs
 from parsph.kernels.wendland import normalisation, unit_kernel
@@ -98,9 +97,10 @@ def run(t_plus, variant, raw=COLUMN):
     name, _, value = variant.rpartition("-") if variant.startswith("child-h") else variant.partition("-")
     value = float(value) if value else None
     split, relax, global_dt = refinement.split, Simulation._relax, Simulation.global_dt
-    child_h = adaptive.CHILD_H_START
+    dim = raw["dim"]
+    child_h = adaptive.CHILD_H_START[dim]
     if name == "child-h":
-        adaptive.CHILD_H_START = simulation.CHILD_H_START = value
+        adaptive.CHILD_H_START[dim] = value       # the dict simulation.py shares
     elif name == "spread":
         adaptive.split = lambda x, v, m, dim, k, dr: split(x, v, m, dim, k, dr * value)
     elif name == "damping":
@@ -142,7 +142,7 @@ def run(t_plus, variant, raw=COLUMN):
         wall = time.perf_counter() - t0
     finally:
         adaptive.split, Simulation._relax, Simulation.global_dt = split, relax, global_dt
-        adaptive.CHILD_H_START = simulation.CHILD_H_START = child_h
+        adaptive.CHILD_H_START[dim] = child_h
     s = 100 * np.median(np.array(starts), axis=0) if starts else np.zeros(4)
     print(f"{variant:>12}: {sim.step} steps in {wall:.0f} s, {sim.refinement.n_split} splits, "
           f"{len(evaluations)} relaxations, {sum(evaluations)} evaluations "

@@ -34,15 +34,15 @@ from .kernels.proximity import any_within
 from .physics.refinement import coarse_cells, merge, merge_groups, split
 
 LIQUID = 1      # the scenes' phase tag of the liquid (the dense phase)
-# A split's children start at this h over the fine one and shrink to it, linearly,
-# over CHILD_H_STEPS steps. At the fine h on the fine sites they meet their
-# neighbours 15-17 % denser than rho0 (the pair-kernel density beside a size
-# jump), at 1.75 h within 1-2 % (benchmarks/split_start.py --ideal); below 2 so
-# that h still tells a child (level 0, the fine reference volume) from a coarse
-# particle. 1: the fine h at once, the default, since at 1.75 the 2D column's
-# run cost 1.2-1.5x and its gas error was no lower (docs/method.md, "Children
-# at a larger h").
-CHILD_H_START = 1.0
+# A split's children start at this h over the fine one (by dimension) and shrink
+# to it, linearly, over CHILD_H_STEPS steps. At the fine h on the fine sites they
+# meet their neighbours 15-17 % denser than rho0 (the pair-kernel density beside a
+# size jump), at 1.75 h within 1-2 % (benchmarks/split_start.py --ideal); below 2
+# so that h still tells a child (level 0, the fine reference volume) from a coarse
+# particle. In 2D 1, the fine h at once: at 1.75 the column's run cost 1.2-1.5x
+# and its gas error was no lower; in 3D 1.75, where the relaxations set the
+# band's cost: 0.84x the wall to t+ 2 (docs/method.md, "Children at a larger h").
+CHILD_H_START = {2: 1.0, 3: 1.75}
 CHILD_H_STEPS = 500
 
 
@@ -175,7 +175,7 @@ class InterfaceRefinement:
         ids = np.where(j == 0, p.id[rows][parent],
                        self.next_id + rank[parent] * (size - 1) + j - 1)
         return _carried(x_c, v_c, p.phase[rows][parent], np.zeros(len(x_c), np.int8), ids, dim,
-                        h_scale=CHILD_H_START)
+                        h_scale=CHILD_H_START[dim])
 
 
 def _carried(x, v, phase, level, ids, dim, h_scale=1.0):

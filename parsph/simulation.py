@@ -393,7 +393,8 @@ class Simulation:
         p = self.parts
         rows = np.flatnonzero(p.h_scale > 1.0)
         if len(rows):
-            self.pipeline.shrink(p, rows, (CHILD_H_START - 1.0) / CHILD_H_STEPS)
+            start = CHILD_H_START[self.case.dim]
+            self.pipeline.shrink(p, rows, (start - 1.0) / CHILD_H_STEPS)
 
     def memory_bytes(self):
         """Bytes of this rank's arrays: the particles' fields (owned and ghosts)

@@ -179,12 +179,17 @@ def test_restart_with_two_sizes_repeats_the_run(tmp_path):
         assert np.array_equal(a[k], b[k])
 
 
-def test_restart_with_the_band_following_the_interface_repeats_the_run(tmp_path):
+@pytest.mark.parametrize("child_h", [1.0, 1.75])
+def test_restart_with_the_band_following_the_interface_repeats_the_run(tmp_path, monkeypatch, child_h):
     """Splits under way (helpers.ADAPTIVE_DROP with fine_radius 0.17, coarse
     particles ahead of the moving drop split from about step 250): the
     checkpoint carries the next new id and the totals, and the restart ends as
-    the uninterrupted run, bit for bit."""
+    the uninterrupted run, bit for bit; with the children at the fine h and at
+    1.75 h, shrinking (the checkpoint carries h_scale and h_scale_build)."""
+    import parsph.adaptive as adaptive
+
     from ..helpers import ADAPTIVE_DROP
+    monkeypatch.setitem(adaptive.CHILD_H_START, 2, child_h)
     raw = {**ADAPTIVE_DROP, "resolution": {**ADAPTIVE_DROP["resolution"], "fine_radius": 0.17},
            "time": {"end": 1.0, "output_every": 1.0}, "checkpoint": {"every_steps": 290, "keep": 2}}
 

@@ -253,15 +253,13 @@ def _first_children(monkeypatch, child_h):
     from mpi4py import MPI
 
     import parsph.adaptive as adaptive
-    import parsph.simulation as simulation
     from parsph.case import build_case
     from parsph.decomposition.slabs import Slabs
     from parsph.simulation import Simulation
 
     from ..helpers import ADAPTIVE_DROP
 
-    monkeypatch.setattr(adaptive, "CHILD_H_START", child_h)
-    monkeypatch.setattr(simulation, "CHILD_H_START", child_h)
+    monkeypatch.setitem(adaptive.CHILD_H_START, 2, child_h)      # simulation.py's too
     case = build_case(ADAPTIVE_DROP)
     sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
     r, h = sim.refinement, case.derived.h
