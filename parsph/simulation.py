@@ -99,6 +99,8 @@ class Simulation:
         d = case.derived
         wide = min(RELAX_SKIN_OVER_H * d.h, (d.coarse_factor - 1) * d.h + self.skin)
         self.relax_skin = max(self.skin, wide) if self.refinement is not None else self.skin
+        # h_scale's fall per step for a split's children (0: they start at the fine h)
+        self._child_h_step = (CHILD_H_START[case.dim] - 1.0) / CHILD_H_STEPS
         # from a split or merge to the end of the new particles' relaxation: the
         # lists built meanwhile take relax_skin
         self._wide_lists = False
@@ -350,6 +352,9 @@ class Simulation:
         new particles and rebuild the ghosts; the faces stay."""
         split, merged = self.refinement.adapt(self.slabs, self.parts)
         if split or merged:
+            # the quantised global sum of the masses (the CSF net force's) changes
+            # with the particles: summed again, as a restart sums today's set
+            self.pipeline.m_total = None
             self.slabs.rebuild(self.parts, rebalance=False)
             self.n_global = self.slabs.total(self.parts.n_owned)
             self.relax_new = self.refinement.new_ids
@@ -390,11 +395,12 @@ class Simulation:
         """A split's children (``h_scale`` above 1, owned and ghosts alike) take
         one step of their way from ``CHILD_H_START`` h to the fine h
         (docs/method.md, "Refinement that follows the interface")."""
+        if not self._child_h_step:          # children start at the fine h
+            return
         p = self.parts
         rows = np.flatnonzero(p.h_scale > 1.0)
         if len(rows):
-            start = CHILD_H_START[self.case.dim]
-            self.pipeline.shrink(p, rows, (start - 1.0) / CHILD_H_STEPS)
+            self.pipeline.shrink(p, rows, self._child_h_step)
 
     def memory_bytes(self):
         """Bytes of this rank's arrays: the particles' fields (owned and ghosts)

@@ -178,10 +178,6 @@ class Pipeline:
         if new_list:
             self._list = idx
             self._stale = True
-            # the particles change only at a build (splits and merges), and the
-            # quantised global sum of their masses with them: summed again at each
-            # build, so a restart's rebuild of the last list sums the same set
-            self.m_total = None
         h, m = self.sizes(parts)
         if new_list:                    # once per build
             self._state = multires.ListState(self.list_sizes(parts), parts.phase, n, off, idx)

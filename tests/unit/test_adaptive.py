@@ -249,7 +249,7 @@ def _first_children(monkeypatch, child_h):
     """The density errors of the first split's children as they start (the drop of
     helpers.adaptive_drop with the band widened at once, so that coarse particles
     split and none merge), their children starting at ``child_h`` times the fine h;
-    and the Simulation, run on for CHILD_H_STEPS steps."""
+    their ids; and the Simulation, stopped at that split."""
     from mpi4py import MPI
 
     import parsph.adaptive as adaptive
