@@ -17,7 +17,10 @@ times the fine h (1: the fine h at once; shipped: ``adaptive.CHILD_H_START``),
 shrinking to it over ``adaptive.CHILD_H_STEPS`` steps; ``spread-S``, the
 children on the fine sites of their cell spread S times further from the
 parent; ``damping-D``, the relaxation's damping D instead of 0.9; ``dt-F``,
-the relaxation's time step F times its stable one.
+the relaxation's time step F times its stable one; ``bar-all``, the
+relaxation until every particle it moves (the new ones and their neighbours)
+is within half the density target, instead of until the new ones are within
+it or within their neighbours' largest error.
 
 ``--ideal``: the pair-kernel density (eq. 2.11 at h_ab) of a child on a
 perfect lattice, 2D (h/dr 2) and 3D (h/dr 1.5): its k^D siblings in a sea of
@@ -95,7 +98,7 @@ def ideal():
 
 def run(t_plus, variant, raw=COLUMN):
     name, _, value = variant.rpartition("-") if variant.startswith("child-h") else variant.partition("-")
-    value = float(value) if value else None
+    value = float(value) if value and name != "bar" else None
     split, relax, global_dt = refinement.split, Simulation._relax, Simulation.global_dt
     dim = raw["dim"]
     child_h = adaptive.CHILD_H_START[dim]
@@ -114,8 +117,13 @@ def run(t_plus, variant, raw=COLUMN):
             dt, limit = global_dt(self, check, rows)
             return (dt * value if not check and rows is not None else dt), limit
         Simulation.global_dt = _dt
+    elif variant == "bar-all":
+        def _relax(self, moving, max_iterations, tol=None, damping=0.9, new=None, **kw):
+            return relax(self, moving, max_iterations, tol, damping, **kw)
+        Simulation._relax = _relax
     elif name != "shipped":
-        raise SystemExit(f"variant {variant!r}: shipped, child-h-S, spread-S, damping-D or dt-F")
+        raise SystemExit(f"variant {variant!r}: shipped, child-h-S, spread-S, damping-D, dt-F "
+                         "or bar-all")
     try:
         case = build_case(raw)
         sim = Simulation(case, Slabs(MPI.COMM_SELF, case))

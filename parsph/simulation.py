@@ -28,7 +28,8 @@ log = logging.getLogger("parsph.run")
 # the most force evaluations a two-size start settles for (plan reports it)
 SETTLE_MAX_ITERATIONS = 1000
 # the most force evaluations that the particles of one split or merge relax for
-# (with their neighbours, down to RELAX_TOL of flow.density_error_target, or until
+# (with their neighbours, until the new particles' largest density error is below
+# RELAX_TOL of flow.density_error_target or that of the neighbours they move, or
 # RELAX_STALL evaluations bring no new best)
 RELAX_ITERATIONS = 200
 RELAX_STALL = 50
@@ -147,12 +148,18 @@ class Simulation:
         return out
 
     def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50, keep_csf=False,
-               subset=False, progress=None):
+               subset=False, progress=None, new=None):
         """Damped dynamics at zero velocity for the owned particles ``moving()``
         (a mask of the list, asked again after a build: it reorders) until their global
         largest density error is below ``tol`` (default a tenth of
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
-        or ``max_iterations`` are done; the velocities are given back after (by
+        or ``max_iterations`` are done. With ``new`` (a mask like ``moving()``'s,
+        asked with it) the error measured is that of the new particles among the
+        moving ones, and the bar is ``tol`` or, where larger, the largest error of
+        the others it moves, but no more than the largest of the particles it does
+        not move (new particles out of rest raise their neighbours' error too): the
+        relaxation mends what the new particles brought, not the flow's own error
+        around them. The velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
         ``keep_csf``: between builds the evaluations keep the surface tension of
         the last full one (``Pipeline.compute(relax=True)``). ``subset``: the time
@@ -177,13 +184,21 @@ class Simulation:
             n = p.n_owned
             if band is None or self.n_builds != asked:     # the same list, the same mask
                 band, asked = moving(), self.n_builds
-            err = np.abs(p.rho[:n][band] / self.pipeline.rho0[p.phase[:n][band]] - 1.0)
-            errors.append(self.slabs.max([float(err.max()) if len(err) else 0.0])[0])
+                fresh = band if new is None else band & new()
+            err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
+            if new is None:
+                e_new, e_old, e_rest = self.slabs.max([_largest(err[band]), 0.0, 0.0])
+            else:
+                e_new, e_old, e_rest = self.slabs.max([_largest(err[fresh]),
+                                                       _largest(err[band & ~fresh]),
+                                                       _largest(err[~band])])
+            errors.append(e_new)
+            bar = max(tol, min(e_old, e_rest))
             if progress is not None and time.perf_counter() - shown >= progress:
                 shown = time.perf_counter()
                 log.info("  settle: %d evaluations, density error beside the boundaries %.2f %% "
-                         "(stops below %.2f %%)", it, 100 * errors[-1], 100 * tol)
-            if errors[-1] < tol or it == max_iterations:
+                         "(stops below %.2f %%)", it, 100 * errors[-1], 100 * bar)
+            if errors[-1] < bar or it == max_iterations:
                 break
             # stop where it no longer falls
             best, stalled = (errors[-1], 0) if errors[-1] < best else (best, stalled + 1)
@@ -380,9 +395,11 @@ class Simulation:
         new, self.relax_new = self.relax_new, None
         self.refinement.active = False
         dt0 = self.health.dt0
+        p = self.parts
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target,
-                                      keep_csf=True, subset=True)
+                                      keep_csf=True, subset=True,
+                                      new=lambda: np.isin(p.id[:p.n_owned], new))
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
         self._wide_lists = False
@@ -522,3 +539,8 @@ class Simulation:
         if self.pipeline.multires:      # each particle's size, for post and ParaView
             out["h"] = self.pipeline.h_levels[p.level[:n]] * p.h_scale[:n]
         return out
+
+
+def _largest(values):
+    """The largest of an array, 0 where it is empty (a rank with none of a mask)."""
+    return float(values.max()) if len(values) else 0.0

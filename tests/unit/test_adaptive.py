@@ -6,6 +6,7 @@ import pytest
 
 from parsph.kernels.proximity import any_within
 from parsph.physics.refinement import coarse_cells, merge_groups
+from parsph.simulation import RELAX_STALL, RELAX_TOL, Simulation
 
 from ..helpers import adaptive_drop
 
@@ -165,12 +166,17 @@ def test_a_relaxation_evaluation_keeps_the_surface_tension_of_the_last_full_one(
     assert np.abs(p.acc[:n] - full).max() <= 1e-12 * np.abs(full).max()
 
 
-def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_the_bit():
+def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_the_bit(monkeypatch):
     """Between builds a new-particle relaxation's evaluations compute the forces of
     the moving particles and the densities beside them only (Simulation.relax_subset,
     Pipeline.compute(moving=...)): the moving drop's run, splits and merges and
     their relaxations included, ends with the bits of the run whose relaxation
-    evaluates every particle."""
+    evaluates every particle. The relaxations here go on until every particle they
+    move is within the bar (no ``new``): the shipped bar, the new particles within
+    their neighbours' error, ends most of this drop's at once, and the test needs
+    evaluations between builds."""
+    relax = Simulation._relax
+    monkeypatch.setattr(Simulation, "_relax", lambda self, *a, new=None, **kw: relax(self, *a, **kw))
     runs = [adaptive_drop(relax_subset=on)[2] for on in (True, False)]
     a, b = (r.parts for r in runs)
     n = a.n_owned
@@ -178,6 +184,40 @@ def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_th
     assert n == b.n_owned
     for name in ("id", "x", "v", "rho", "acc", "acc_tv"):
         assert np.array_equal(getattr(a, name)[:n], getattr(b, name)[:n]), name
+
+
+def test_a_relaxation_mends_the_new_particles_not_the_flow_around_them(monkeypatch):
+    """The relaxation after a split or merge ends once the new particles' largest
+    density error is below half the target or below the largest error of the
+    neighbours it moves, capped by that of the particles it does not move
+    (Simulation._relax's ``new``), not once every particle it moves is within
+    half the target: the moving drop's run, recorded at the end of every
+    relaxation, leaves each one's new particles within that bar (or it
+    stalled), in fewer evaluations than the bar over every moved particle."""
+    records = []
+    relax_new = Simulation._relax_new_particles
+
+    def recorded(self):
+        ids = self.relax_new
+        relax_new(self)
+        p, n = self.parts, self.parts.n_owned
+        new = np.isin(p.id[:n], ids)
+        beside = self._beside(ids) & ~new
+        err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
+        rest = ~(new | beside)
+        records.append((self.last_relax[0], err[new].max(), err[beside].max() if beside.any() else 0.0,
+                        err[rest].max()))
+
+    monkeypatch.setattr(Simulation, "_relax_new_particles", recorded)
+    shipped = adaptive_drop()[2]
+    tol = RELAX_TOL * shipped.case.derived.density_error_target
+    assert len(records) >= 3
+    for it, e_new, e_old, e_rest in records:
+        assert e_new < max(tol, min(e_old, e_rest)) or it >= RELAX_STALL, (it, e_new, e_old, e_rest)
+    relax = Simulation._relax
+    monkeypatch.setattr(Simulation, "_relax", lambda self, *a, new=None, **kw: relax(self, *a, **kw))
+    every = adaptive_drop()[2]
+    assert shipped.relax_evaluations < every.relax_evaluations
 
 
 def test_the_schedule_measures_the_coarse_particles_closing_in_on_the_interface():
