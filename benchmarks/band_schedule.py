@@ -8,7 +8,9 @@ VARIANTS (comma-separated, default all): ``shipped``; ``travel``, the schedule
 by the list's travel (the two largest displacements of all, the relaxations'
 moves counted) instead of the coarse particles' approach to the interface;
 ``usual-skin``, the relaxations' lists at the usual skin instead of
-``simulation.RELAX_SKIN_OVER_H``. Each continues ``steps`` (default 150) steps
+``simulation.RELAX_SKIN_OVER_H``; ``bar-all``, a relaxation until every
+particle it moves is within half the density target, instead of until the new
+ones are within it or within their neighbours' error. Each continues ``steps`` (default 150) steps
 after three warm-up steps and prints its wall, neighbour builds, relaxation
 evaluations, splits and the coarse particles found inside an interface
 particle's support (docs/method.md, "Refinement that follows the interface").
@@ -19,7 +21,7 @@ import time
 from mpi4py import MPI
 from throughput import load
 
-VARIANTS = ("shipped", "travel", "usual-skin")
+VARIANTS = ("shipped", "travel", "usual-skin", "bar-all")
 
 
 def run(path, steps, variant):
@@ -28,6 +30,9 @@ def run(path, steps, variant):
         sim._coarse_interface_approach = lambda interface: sim.travel
     elif variant == "usual-skin":
         sim.relax_skin = sim.skin
+    elif variant == "bar-all":
+        relax = sim._relax
+        sim._relax = lambda *a, new=None, **kw: relax(*a, **kw)
     sim.forces()
     for _ in range(3):
         sim.advance(sim.global_dt()[0])
