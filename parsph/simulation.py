@@ -155,11 +155,11 @@ class Simulation:
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
         or ``max_iterations`` are done. With ``new`` (a mask like ``moving()``'s,
         asked with it) the error measured is that of the new particles among the
-        moving ones, and the bar is ``tol`` or, where larger, the largest error of
-        the others it moves, but no more than the largest of the particles it does
-        not move (new particles out of rest raise their neighbours' error too): the
-        relaxation mends what the new particles brought, not the flow's own error
-        around them. The velocities are given back after (by
+        moving ones, and the bar, phase by phase, is ``tol`` or, where larger, the
+        largest error of the others it moves, but no more than the largest of the
+        particles it does not move (new particles out of rest raise their
+        neighbours' error too): the relaxation mends what the new particles
+        brought, not the flow's own error around them. The velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
         ``keep_csf``: between builds the evaluations keep the surface tension of
         the last full one (``Pipeline.compute(relax=True)``). ``subset``: the time
@@ -186,22 +186,22 @@ class Simulation:
                 band, asked = moving(), self.n_builds
                 fresh = band if new is None else band & new()
             err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
-            if new is None:
-                e_new, e_old, e_rest = self.slabs.max([_largest(err[band]), 0.0, 0.0])
-            else:
-                e_new, e_old, e_rest = self.slabs.max([_largest(err[fresh]),
-                                                       _largest(err[band & ~fresh]),
-                                                       _largest(err[~band])])
-            errors.append(e_new)
-            bar = max(tol, min(e_old, e_rest))
+            if new is None:     # the largest error against tol
+                e = self.slabs.max([_largest(err[band])])[0]
+                errors.append(e)
+                key, bar = e, tol
+            else:               # the new particles' against their bar, phase by phase
+                e, key = self._against_bars(err, band, fresh, p.phase[:n], tol)
+                errors.append(e)
+                bar = 1.0
             if progress is not None and time.perf_counter() - shown >= progress:
                 shown = time.perf_counter()
                 log.info("  settle: %d evaluations, density error beside the boundaries %.2f %% "
-                         "(stops below %.2f %%)", it, 100 * errors[-1], 100 * bar)
-            if errors[-1] < bar or it == max_iterations:
+                         "(stops below %.2f %%)", it, 100 * errors[-1], 100 * tol)
+            if key < bar or it == max_iterations:
                 break
             # stop where it no longer falls
-            best, stalled = (errors[-1], 0) if errors[-1] < best else (best, stalled + 1)
+            best, stalled = (key, 0) if key < best else (best, stalled + 1)
             if stalled >= stall:
                 break
             dt, _ = self.global_dt(check=False, rows=band if subset else None)
@@ -216,6 +216,20 @@ class Simulation:
         n = p.n_owned
         p.v[:n] = v_start if self.n_builds == builds else self._by_id(ids_start, v_start, p.id[:n])
         return it, errors[0], errors[-1]
+
+    def _against_bars(self, err, band, fresh, phase, tol):
+        """(the new particles' largest density error, the largest over the phases
+        of their error over its bar): per phase, ``tol`` or, where larger, the
+        largest error of the others moved (``band`` but not ``fresh``), capped by
+        that of the unmoved particles (global maxima)."""
+        values = []
+        for ph in (0, 1):
+            of = phase == ph
+            values += [_largest(err[fresh & of]), _largest(err[band & ~fresh & of]),
+                       _largest(err[~band & of])]
+        g = self.slabs.max(values)
+        ratio = max(g[i] / max(tol, min(g[i + 1], g[i + 2])) for i in (0, 3))
+        return max(g[0], g[3]), ratio
 
     def _beside_a_size_boundary(self):
         """Owned particles with a particle of the other size in their list."""

@@ -188,8 +188,9 @@ def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_th
 
 def test_a_relaxation_mends_the_new_particles_not_the_flow_around_them(monkeypatch):
     """The relaxation after a split or merge ends once the new particles' largest
-    density error is below half the target or below the largest error of the
-    neighbours it moves, capped by that of the particles it does not move
+    density error of each phase is below half the target or below the largest
+    error of the neighbours of that phase it moves, capped by that of the
+    particles of that phase it does not move
     (Simulation._relax's ``new``), not once every particle it moves is within
     half the target: the moving drop's run, recorded at the end of every
     relaxation, leaves each one's new particles within that bar (or it
@@ -205,8 +206,12 @@ def test_a_relaxation_mends_the_new_particles_not_the_flow_around_them(monkeypat
         beside = self._beside(ids) & ~new
         err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
         rest = ~(new | beside)
-        records.append((self.last_relax[0], err[new].max(), err[beside].max() if beside.any() else 0.0,
-                        err[rest].max()))
+        for ph in (0, 1):
+            of = p.phase[:n] == ph
+            if (new & of).any():
+                records.append((self.last_relax[0], err[new & of].max(),
+                                err[beside & of].max() if (beside & of).any() else 0.0,
+                                err[rest & of].max()))
 
     monkeypatch.setattr(Simulation, "_relax_new_particles", recorded)
     shipped = adaptive_drop()[2]
