@@ -9,11 +9,11 @@ by the list's travel (the two largest displacements of all, the relaxations'
 moves counted) instead of the coarse particles' approach to the interface;
 ``usual-skin``, the relaxations' lists at the usual skin instead of
 ``simulation.RELAX_SKIN_OVER_H``; ``bar-all``, a relaxation until every
-particle it moves is within half the density target, instead of until the new
-ones are within it or within their neighbours' error. Each continues ``steps`` (default 150) steps
-after three warm-up steps and prints its wall, neighbour builds, relaxation
-evaluations, splits and the coarse particles found inside an interface
-particle's support (docs/method.md, "Refinement that follows the interface").
+particle it moves is within half the density target, instead of within it or,
+where larger, within the largest error of the particles it does not move.
+Each continues ``steps`` (default 150) steps after three warm-up steps and
+prints its wall, neighbour builds, relaxation evaluations, splits and the
+coarse particles found inside an interface particle's support (docs/method.md, "Refinement that follows the interface").
 """
 import sys
 import time
@@ -32,7 +32,7 @@ def run(path, steps, variant):
         sim.relax_skin = sim.skin
     elif variant == "bar-all":
         relax = sim._relax
-        sim._relax = lambda *a, new=None, **kw: relax(*a, **kw)
+        sim._relax = lambda *a, flow_bar=False, **kw: relax(*a, **kw)
     sim.forces()
     for _ in range(3):
         sim.advance(sim.global_dt()[0])

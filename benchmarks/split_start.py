@@ -19,8 +19,8 @@ children on the fine sites of their cell spread S times further from the
 parent; ``damping-D``, the relaxation's damping D instead of 0.9; ``dt-F``,
 the relaxation's time step F times its stable one; ``bar-all``, the
 relaxation until every particle it moves (the new ones and their neighbours)
-is within half the density target, instead of until the new ones are within
-it or within their neighbours' largest error.
+is within half the density target, instead of within it or, where larger,
+within the largest error of the particles it does not move (phase by phase).
 
 ``--ideal``: the pair-kernel density (eq. 2.11 at h_ab) of a child on a
 perfect lattice, 2D (h/dr 2) and 3D (h/dr 1.5): its k^D siblings in a sea of
@@ -118,7 +118,7 @@ def run(t_plus, variant, raw=COLUMN):
             return (dt * value if not check and rows is not None else dt), limit
         Simulation.global_dt = _dt
     elif variant == "bar-all":
-        def _relax(self, moving, max_iterations, tol=None, damping=0.9, new=None, **kw):
+        def _relax(self, moving, max_iterations, tol=None, damping=0.9, flow_bar=False, **kw):
             return relax(self, moving, max_iterations, tol, damping, **kw)
         Simulation._relax = _relax
     elif name != "shipped":

@@ -28,8 +28,8 @@ log = logging.getLogger("parsph.run")
 # the most force evaluations a two-size start settles for (plan reports it)
 SETTLE_MAX_ITERATIONS = 1000
 # the most force evaluations that the particles of one split or merge relax for
-# (with their neighbours, until the new particles' largest density error is below
-# RELAX_TOL of flow.density_error_target or that of the neighbours they move, or
+# (with their neighbours, until their largest density error of each phase is below
+# RELAX_TOL of flow.density_error_target or that of the particles not moved, or
 # RELAX_STALL evaluations bring no new best)
 RELAX_ITERATIONS = 200
 RELAX_STALL = 50
@@ -148,18 +148,15 @@ class Simulation:
         return out
 
     def _relax(self, moving, max_iterations, tol=None, damping=0.9, stall=50, keep_csf=False,
-               subset=False, progress=None, new=None):
+               subset=False, progress=None, flow_bar=False):
         """Damped dynamics at zero velocity for the owned particles ``moving()``
         (a mask of the list, asked again after a build: it reorders) until their global
         largest density error is below ``tol`` (default a tenth of
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
-        or ``max_iterations`` are done. With ``new`` (a mask like ``moving()``'s,
-        asked with it) the error measured is that of the new particles among the
-        moving ones, and the bar, phase by phase, is ``tol`` or, where larger, the
-        largest error of the others it moves, but no more than the largest of the
-        particles it does not move (new particles out of rest raise their
-        neighbours' error too): the relaxation mends what the new particles
-        brought, not the flow's own error around them. The velocities are given back after (by
+        or ``max_iterations`` are done. ``flow_bar``: the bar, phase by phase,
+        is ``tol`` or, where larger, the largest error of the particles it does
+        not move: the relaxation mends what the moved particles' arrival brought,
+        not the flow's own error. The velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
         ``keep_csf``: between builds the evaluations keep the surface tension of
         the last full one (``Pipeline.compute(relax=True)``). ``subset``: the time
@@ -184,14 +181,13 @@ class Simulation:
             n = p.n_owned
             if band is None or self.n_builds != asked:     # the same list, the same mask
                 band, asked = moving(), self.n_builds
-                fresh = band if new is None else band & new()
             err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
-            if new is None:     # the largest error against tol
+            if not flow_bar:    # the largest error against tol
                 e = self.slabs.max([_largest(err[band])])[0]
                 errors.append(e)
                 key, bar = e, tol
-            else:               # the new particles' against their bar, phase by phase
-                e, key = self._against_bars(err, band, fresh, p.phase[:n], tol)
+            else:               # against the bars of the flow's own error, phase by phase
+                e, key = self._against_bars(err, band, p.phase[:n], tol)
                 errors.append(e)
                 bar = 1.0
             if progress is not None and time.perf_counter() - shown >= progress:
@@ -217,19 +213,16 @@ class Simulation:
         p.v[:n] = v_start if self.n_builds == builds else self._by_id(ids_start, v_start, p.id[:n])
         return it, errors[0], errors[-1]
 
-    def _against_bars(self, err, band, fresh, phase, tol):
-        """(the new particles' largest density error, the largest over the phases
-        of their error over its bar): per phase, ``tol`` or, where larger, the
-        largest error of the others moved (``band`` but not ``fresh``), capped by
-        that of the unmoved particles (global maxima)."""
+    def _against_bars(self, err, band, phase, tol):
+        """(the moved particles' largest density error, the largest over the phases
+        of their error over its bar): per phase ``tol`` or, where larger, the
+        largest error of the particles not moved (global maxima)."""
         values = []
         for ph in (0, 1):
             of = phase == ph
-            values += [_largest(err[fresh & of]), _largest(err[band & ~fresh & of]),
-                       _largest(err[~band & of])]
+            values += [_largest(err[band & of]), _largest(err[~band & of])]
         g = self.slabs.max(values)
-        ratio = max(g[i] / max(tol, min(g[i + 1], g[i + 2])) for i in (0, 3))
-        return max(g[0], g[3]), ratio
+        return max(g[0], g[2]), max(g[i] / max(tol, g[i + 1]) for i in (0, 2))
 
     def _beside_a_size_boundary(self):
         """Owned particles with a particle of the other size in their list."""
@@ -409,11 +402,9 @@ class Simulation:
         new, self.relax_new = self.relax_new, None
         self.refinement.active = False
         dt0 = self.health.dt0
-        p = self.parts
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target,
-                                      keep_csf=True, subset=True,
-                                      new=lambda: np.isin(p.id[:p.n_owned], new))
+                                      keep_csf=True, subset=True, flow_bar=True)
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
         self._wide_lists = False

@@ -172,11 +172,11 @@ def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_th
     Pipeline.compute(moving=...)): the moving drop's run, splits and merges and
     their relaxations included, ends with the bits of the run whose relaxation
     evaluates every particle. The relaxations here go on until every particle they
-    move is within the bar (no ``new``): the shipped bar, the new particles within
-    their neighbours' error, ends most of this drop's at once, and the test needs
+    move is within half the target (no ``flow_bar``): the shipped bar, the flow's
+    own error where larger, ends most of this drop's early, and the test needs
     evaluations between builds."""
     relax = Simulation._relax
-    monkeypatch.setattr(Simulation, "_relax", lambda self, *a, new=None, **kw: relax(self, *a, **kw))
+    monkeypatch.setattr(Simulation, "_relax", lambda self, *a, flow_bar=False, **kw: relax(self, *a, **kw))
     runs = [adaptive_drop(relax_subset=on)[2] for on in (True, False)]
     a, b = (r.parts for r in runs)
     n = a.n_owned
@@ -186,15 +186,14 @@ def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_th
         assert np.array_equal(getattr(a, name)[:n], getattr(b, name)[:n]), name
 
 
-def test_a_relaxation_mends_the_new_particles_not_the_flow_around_them(monkeypatch):
-    """The relaxation after a split or merge ends once the new particles' largest
-    density error of each phase is below half the target or below the largest
-    error of the neighbours of that phase it moves, capped by that of the
-    particles of that phase it does not move
-    (Simulation._relax's ``new``), not once every particle it moves is within
-    half the target: the moving drop's run, recorded at the end of every
-    relaxation, leaves each one's new particles within that bar (or it
-    stalled), in fewer evaluations than the bar over every moved particle."""
+def test_a_relaxation_mends_what_its_particles_brought_not_the_flow_s_own_error(monkeypatch):
+    """The relaxation after a split or merge ends once every particle it moves
+    (the new ones and their neighbours) is, phase by phase, within half the
+    density target or within the largest error of the particles it does not move
+    (Simulation._relax's ``flow_bar``), not once all are within half the target
+    however far from rest the flow is: the moving drop's run, recorded at the end
+    of every relaxation, leaves each one's moved particles within that bar (or it
+    stalled), in fewer evaluations than the bar of half the target."""
     records = []
     relax_new = Simulation._relax_new_particles
 
@@ -202,25 +201,22 @@ def test_a_relaxation_mends_the_new_particles_not_the_flow_around_them(monkeypat
         ids = self.relax_new
         relax_new(self)
         p, n = self.parts, self.parts.n_owned
-        new = np.isin(p.id[:n], ids)
-        beside = self._beside(ids) & ~new
+        moved = self._beside(ids)
         err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
-        rest = ~(new | beside)
         for ph in (0, 1):
             of = p.phase[:n] == ph
-            if (new & of).any():
-                records.append((self.last_relax[0], err[new & of].max(),
-                                err[beside & of].max() if (beside & of).any() else 0.0,
-                                err[rest & of].max()))
+            if (moved & of).any():
+                records.append((self.last_relax[0], err[moved & of].max(), err[~moved & of].max()))
 
     monkeypatch.setattr(Simulation, "_relax_new_particles", recorded)
     shipped = adaptive_drop()[2]
     tol = RELAX_TOL * shipped.case.derived.density_error_target
     assert len(records) >= 3
-    for it, e_new, e_old, e_rest in records:
-        assert e_new < max(tol, min(e_old, e_rest)) or it >= RELAX_STALL, (it, e_new, e_old, e_rest)
+    for it, e_moved, e_rest in records:
+        assert e_moved < max(tol, e_rest) or it >= RELAX_STALL, (it, e_moved, e_rest)
     relax = Simulation._relax
-    monkeypatch.setattr(Simulation, "_relax", lambda self, *a, new=None, **kw: relax(self, *a, **kw))
+    monkeypatch.setattr(Simulation, "_relax",
+                        lambda self, *a, flow_bar=False, **kw: relax(self, *a, **kw))
     every = adaptive_drop()[2]
     assert shipped.relax_evaluations < every.relax_evaluations
 
