@@ -155,8 +155,9 @@ class Simulation:
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
         or ``max_iterations`` are done. ``flow_bar``: the bar, phase by phase,
         is ``tol`` or, where larger, the largest error of the particles it does
-        not move: the relaxation mends what the moved particles' arrival brought,
-        not the flow's own error. The velocities are given back after (by
+        not move, taken before the first move (the moves push the particles
+        beside the moved ones too): the relaxation mends what the moved
+        particles' arrival brought, not the flow's own error. The velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
         ``keep_csf``: between builds the evaluations keep the surface tension of
         the last full one (``Pipeline.compute(relax=True)``). ``subset``: the time
@@ -187,9 +188,11 @@ class Simulation:
                 errors.append(e)
                 key, bar = e, tol
             else:               # against the bars of the flow's own error, phase by phase
-                e, key = self._against_bars(err, band, p.phase[:n], tol)
-                errors.append(e)
-                bar = 1.0
+                if it == 0:     # before any move has pushed the particles beside them
+                    bars = np.maximum(tol, self._by_phase(err, ~band, p.phase[:n]))
+                e_ph = self._by_phase(err, band, p.phase[:n])
+                errors.append(float(e_ph.max()))
+                key, bar = float((e_ph / bars).max()), 1.0
             if progress is not None and time.perf_counter() - shown >= progress:
                 shown = time.perf_counter()
                 log.info("  settle: %d evaluations, density error beside the boundaries %.2f %% "
@@ -213,16 +216,9 @@ class Simulation:
         p.v[:n] = v_start if self.n_builds == builds else self._by_id(ids_start, v_start, p.id[:n])
         return it, errors[0], errors[-1]
 
-    def _against_bars(self, err, band, phase, tol):
-        """(the moved particles' largest density error, the largest over the phases
-        of their error over its bar): per phase ``tol`` or, where larger, the
-        largest error of the particles not moved (global maxima)."""
-        values = []
-        for ph in (0, 1):
-            of = phase == ph
-            values += [_largest(err[band & of]), _largest(err[~band & of])]
-        g = self.slabs.max(values)
-        return max(g[0], g[2]), max(g[i] / max(tol, g[i + 1]) for i in (0, 2))
+    def _by_phase(self, err, mask, phase):
+        """The global largest of ``err`` over ``mask`` for each phase (0, 1)."""
+        return self.slabs.max([_largest(err[mask & (phase == ph)]) for ph in (0, 1)])
 
     def _beside_a_size_boundary(self):
         """Owned particles with a particle of the other size in their list."""

@@ -190,23 +190,27 @@ def test_a_relaxation_mends_what_its_particles_brought_not_the_flow_s_own_error(
     """The relaxation after a split or merge ends once every particle it moves
     (the new ones and their neighbours) is, phase by phase, within half the
     density target or within the largest error of the particles it does not move
-    (Simulation._relax's ``flow_bar``), not once all are within half the target
+    before its first move (Simulation._relax's ``flow_bar``), not once all are within half the target
     however far from rest the flow is: the moving drop's run, recorded at the end
     of every relaxation, leaves each one's moved particles within that bar (or it
     stalled), in fewer evaluations than the bar of half the target."""
     records = []
     relax_new = Simulation._relax_new_particles
 
-    def recorded(self):
-        ids = self.relax_new
-        relax_new(self)
+    def errors(self, ids):
         p, n = self.parts, self.parts.n_owned
         moved = self._beside(ids)
         err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
-        for ph in (0, 1):
-            of = p.phase[:n] == ph
-            if (moved & of).any():
-                records.append((self.last_relax[0], err[moved & of].max(), err[~moved & of].max()))
+        of = [p.phase[:n] == ph for ph in (0, 1)]
+        return ([err[moved & o].max() if (moved & o).any() else None for o in of],
+                [err[~moved & o].max() for o in of])
+
+    def recorded(self):
+        ids = self.relax_new
+        _, rest = errors(self, ids)          # before the first move
+        relax_new(self)
+        moved, _ = errors(self, ids)
+        records.extend((self.last_relax[0], e, r) for e, r in zip(moved, rest) if e is not None)
 
     monkeypatch.setattr(Simulation, "_relax_new_particles", recorded)
     shipped = adaptive_drop()[2]
