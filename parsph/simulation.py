@@ -29,7 +29,7 @@ log = logging.getLogger("parsph.run")
 SETTLE_MAX_ITERATIONS = 1000
 # the most force evaluations that the particles of one split or merge relax for
 # (with their neighbours, until their largest density error of each phase is below
-# RELAX_TOL of flow.density_error_target or that of the particles not moved, or
+# RELAX_TOL of flow.density_error_target or that of the particles beside them, or
 # RELAX_STALL evaluations bring no new best)
 RELAX_ITERATIONS = 200
 RELAX_STALL = 50
@@ -154,10 +154,10 @@ class Simulation:
         largest density error is below ``tol`` (default a tenth of
         ``flow.density_error_target``), has not fallen for ``stall`` iterations,
         or ``max_iterations`` are done. ``flow_bar``: the bar, phase by phase,
-        is ``tol`` or, where larger, the largest error of the particles it does
-        not move, taken before the first move (the moves push the particles
-        beside the moved ones too): the relaxation mends what the moved
-        particles' arrival brought, not the flow's own error. The velocities are given back after (by
+        is ``tol`` or, where larger, the largest error of the particles beside
+        the moved ones (``_ring``), taken before the first move: the relaxation
+        mends what the new particles brought, not the flow's own error around
+        them. The velocities are given back after (by
         id across a build), the accelerations are those of the last positions.
         ``keep_csf``: between builds the evaluations keep the surface tension of
         the last full one (``Pipeline.compute(relax=True)``). ``subset``: the time
@@ -189,7 +189,7 @@ class Simulation:
                 key, bar = e, tol
             else:               # against the bars of the flow's own error, phase by phase
                 if it == 0:     # before any move has pushed the particles beside them
-                    bars = np.maximum(tol, self._by_phase(err, ~band, p.phase[:n]))
+                    bars = np.maximum(tol, self._by_phase(err, self._ring(band), p.phase[:n]))
                 e_ph = self._by_phase(err, band, p.phase[:n])
                 errors.append(float(e_ph.max()))
                 key, bar = float((e_ph / bars).max()), 1.0
@@ -215,6 +215,12 @@ class Simulation:
         n = p.n_owned
         p.v[:n] = v_start if self.n_builds == builds else self._by_id(ids_start, v_start, p.id[:n])
         return it, errors[0], errors[-1]
+
+    def _ring(self, band):
+        """The owned particles beside the owned mask ``band`` (of every rank) but
+        not in it: the flow around a relaxation, which no new particle reaches."""
+        ids = np.sort(np.concatenate(self.slabs.allgather_objects(self.parts.id[:len(band)][band])))
+        return self._beside(ids) & ~band
 
     def _by_phase(self, err, mask, phase):
         """The global largest of ``err`` over ``mask`` for each phase (0, 1)."""

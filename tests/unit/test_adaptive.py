@@ -189,7 +189,7 @@ def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_th
 def test_a_relaxation_mends_what_its_particles_brought_not_the_flow_s_own_error(monkeypatch):
     """The relaxation after a split or merge ends once every particle it moves
     (the new ones and their neighbours) is, phase by phase, within half the
-    density target or within the largest error of the particles it does not move
+    density target or within the largest error of the particles beside them
     before its first move (Simulation._relax's ``flow_bar``), not once all are within half the target
     however far from rest the flow is: the moving drop's run, recorded at the end
     of every relaxation, leaves each one's moved particles within that bar (or it
@@ -202,8 +202,9 @@ def test_a_relaxation_mends_what_its_particles_brought_not_the_flow_s_own_error(
         moved = self._beside(ids)
         err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
         of = [p.phase[:n] == ph for ph in (0, 1)]
+        ring = self._beside(np.sort(p.id[:n][moved])) & ~moved
         return ([err[moved & o].max() if (moved & o).any() else None for o in of],
-                [err[~moved & o].max() for o in of])
+                [err[ring & o].max() if (ring & o).any() else 0.0 for o in of])
 
     def recorded(self):
         ids = self.relax_new
