@@ -31,8 +31,7 @@ def run(path, steps, variant):
     elif variant == "usual-skin":
         sim.relax_skin = sim.skin
     elif variant == "bar-all":
-        relax = sim._relax
-        sim._relax = lambda *a, flow_bar=False, **kw: relax(*a, **kw)
+        sim.relax_flow_bar = False
     sim.forces()
     for _ in range(3):
         sim.advance(sim.global_dt()[0])

@@ -117,16 +117,13 @@ def run(t_plus, variant, raw=COLUMN):
             dt, limit = global_dt(self, check, rows)
             return (dt * value if not check and rows is not None else dt), limit
         Simulation.global_dt = _dt
-    elif variant == "bar-all":
-        def _relax(self, moving, max_iterations, tol=None, damping=0.9, flow_bar=False, **kw):
-            return relax(self, moving, max_iterations, tol, damping, **kw)
-        Simulation._relax = _relax
-    elif name != "shipped":
+    elif variant not in ("shipped", "bar-all"):
         raise SystemExit(f"variant {variant!r}: shipped, child-h-S, spread-S, damping-D, dt-F "
                          "or bar-all")
     try:
         case = build_case(raw)
         sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+        sim.relax_flow_bar = variant != "bar-all"
         sim.settle_size_boundaries(progress=None)
         sim.forces()
         starts, evaluations = [], []

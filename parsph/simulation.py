@@ -90,6 +90,10 @@ class Simulation:
         # a new-particle relaxation's evaluations between builds compute only what
         # its moves change (False: every row, the same bits; the tests compare)
         self.relax_subset = True
+        # a new-particle relaxation's bar takes the flow's own error beside it where
+        # larger than half the target (False: half the target alone; the benchmarks'
+        # bar-all variant and the tests that need long relaxations)
+        self.relax_flow_bar = True
         self.relax_evaluations = 0 if state is None else int(state.get("relax_evaluations", 0))
         self.n_out = 0
         self.health = Health(case, state)      # the per-step checks (health.py)
@@ -182,15 +186,16 @@ class Simulation:
             n = p.n_owned
             if band is None or self.n_builds != asked:     # the same list, the same mask
                 band, asked = moving(), self.n_builds
-            err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
+            err = self._density_error(band)
             if not flow_bar:    # the largest error against tol
-                e = self.slabs.max([_largest(err[band])])[0]
+                e = self.slabs.max([_largest(err)])[0]
                 errors.append(e)
                 key, bar = e, tol
             else:               # against the bars of the flow's own error, phase by phase
                 if it == 0:     # before any move has pushed the particles beside them
-                    bars = np.maximum(tol, self._by_phase(err, self._ring(band), p.phase[:n]))
-                e_ph = self._by_phase(err, band, p.phase[:n])
+                    ring = self._ring(band)
+                    bars = np.maximum(tol, self._by_phase(self._density_error(ring), p.phase[:n][ring]))
+                e_ph = self._by_phase(err, p.phase[:n][band])
                 errors.append(float(e_ph.max()))
                 key, bar = float((e_ph / bars).max()), 1.0
             if progress is not None and time.perf_counter() - shown >= progress:
@@ -222,9 +227,15 @@ class Simulation:
         ids = np.sort(np.concatenate(self.slabs.allgather_objects(self.parts.id[:len(band)][band])))
         return self._beside(ids) & ~band
 
-    def _by_phase(self, err, mask, phase):
-        """The global largest of ``err`` over ``mask`` for each phase (0, 1)."""
-        return self.slabs.max([_largest(err[mask & (phase == ph)]) for ph in (0, 1)])
+    def _density_error(self, mask):
+        """|rho / rho0 - 1| of the owned particles of ``mask``."""
+        p = self.parts
+        rows = np.flatnonzero(mask)
+        return np.abs(p.rho[rows] / self.pipeline.rho0[p.phase[rows]] - 1.0)
+
+    def _by_phase(self, err, phase):
+        """The global largest of ``err`` for each phase (0, 1) of ``phase``."""
+        return self.slabs.max([_largest(err[phase == ph]) for ph in (0, 1)])
 
     def _beside_a_size_boundary(self):
         """Owned particles with a particle of the other size in their list."""
@@ -406,7 +417,7 @@ class Simulation:
         dt0 = self.health.dt0
         self.last_relax = self._relax(lambda: self._beside(new), RELAX_ITERATIONS, stall=RELAX_STALL,
                                       tol=RELAX_TOL * self.case.derived.density_error_target,
-                                      keep_csf=True, subset=True, flow_bar=True)
+                                      keep_csf=True, subset=True, flow_bar=self.relax_flow_bar)
         # the relaxation's forces are those of zero velocity (no viscous term): the
         # step's kick takes the forces of the relaxed positions with the velocities back
         self._wide_lists = False

@@ -64,15 +64,16 @@ def _totals(sim):
 
 
 def adaptive_drop(comm=MPI.COMM_SELF, narrow_steps=50, wide_steps=20, relax_subset=True,
-                  raw=None, narrow=0.17):
+                  raw=None, narrow=0.17, flow_bar=True):
     """(totals at the start, totals at the end, the Simulation) of ``raw`` (default
     ADAPTIVE_DROP) run ``narrow_steps`` with the split/merge distances of
     fine_radius ``narrow``, then ``wide_steps`` with those of a band wider than
-    the start's, adapting at every neighbour build (``relax_subset``:
-    Simulation.relax_subset)."""
+    the start's, adapting at every neighbour build (``relax_subset``, ``flow_bar``:
+    Simulation.relax_subset, Simulation.relax_flow_bar)."""
     case = build_case(ADAPTIVE_DROP if raw is None else raw)
     sim = Simulation(case, Slabs(comm, case))
     sim.relax_subset = relax_subset
+    sim.relax_flow_bar = flow_bar
     r, h = sim.refinement, case.derived.h
     r.every = 0.0                   # adapt at every build
     sim.forces()                    # the scene's velocities in the forces, as run() starts

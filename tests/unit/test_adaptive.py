@@ -166,18 +166,16 @@ def test_a_relaxation_evaluation_keeps_the_surface_tension_of_the_last_full_one(
     assert np.abs(p.acc[:n] - full).max() <= 1e-12 * np.abs(full).max()
 
 
-def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_the_bit(monkeypatch):
+def test_a_relaxation_computing_only_what_its_moves_change_is_the_full_one_to_the_bit():
     """Between builds a new-particle relaxation's evaluations compute the forces of
     the moving particles and the densities beside them only (Simulation.relax_subset,
     Pipeline.compute(moving=...)): the moving drop's run, splits and merges and
     their relaxations included, ends with the bits of the run whose relaxation
     evaluates every particle. The relaxations here go on until every particle they
-    move is within half the target (no ``flow_bar``): the shipped bar, the flow's
+    move is within half the target (``flow_bar`` off): the shipped bar, the flow's
     own error where larger, ends most of this drop's early, and the test needs
     evaluations between builds."""
-    relax = Simulation._relax
-    monkeypatch.setattr(Simulation, "_relax", lambda self, *a, flow_bar=False, **kw: relax(self, *a, **kw))
-    runs = [adaptive_drop(relax_subset=on)[2] for on in (True, False)]
+    runs = [adaptive_drop(relax_subset=on, flow_bar=False)[2] for on in (True, False)]
     a, b = (r.parts for r in runs)
     n = a.n_owned
     assert runs[0].relax_evaluations == runs[1].relax_evaluations > 100
@@ -202,7 +200,7 @@ def test_a_relaxation_mends_what_its_particles_brought_not_the_flow_s_own_error(
         moved = self._beside(ids)
         err = np.abs(p.rho[:n] / self.pipeline.rho0[p.phase[:n]] - 1.0)
         of = [p.phase[:n] == ph for ph in (0, 1)]
-        ring = self._beside(np.sort(p.id[:n][moved])) & ~moved
+        ring = self._ring(moved)
         return ([err[moved & o].max() if (moved & o).any() else None for o in of],
                 [err[ring & o].max() if (ring & o).any() else 0.0 for o in of])
 
@@ -219,10 +217,7 @@ def test_a_relaxation_mends_what_its_particles_brought_not_the_flow_s_own_error(
     assert len(records) >= 3
     for it, e_moved, e_rest in records:
         assert e_moved < max(tol, e_rest) or it >= RELAX_STALL, (it, e_moved, e_rest)
-    relax = Simulation._relax
-    monkeypatch.setattr(Simulation, "_relax",
-                        lambda self, *a, flow_bar=False, **kw: relax(self, *a, **kw))
-    every = adaptive_drop()[2]
+    every = adaptive_drop(flow_bar=False)[2]
     assert shipped.relax_evaluations < every.relax_evaluations
 
 
