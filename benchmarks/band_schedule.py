@@ -13,7 +13,8 @@ particle it moves is within half the density target, instead of within it or,
 where larger, within the largest error of the particles it does not move.
 Each continues ``steps`` (default 150) steps after three warm-up steps and
 prints its wall, neighbour builds, relaxation evaluations, splits and the
-coarse particles found inside an interface particle's support (docs/method.md, "Refinement that follows the interface").
+coarse particles found inside an interface particle's support
+(docs/method.md, "Refinement that follows the interface").
 """
 import sys
 import time
