@@ -41,6 +41,32 @@ def test_fit_recovers_a_known_growth_and_flags_a_linear_one():
     assert fit_misfit(t, a, w, c) > 0.01
 
 
+def test_fit_with_the_viscous_root_recovers_the_theory_where_sinh_reads_it_low():
+    """The linear solution from A(0) = 0 has the roots w and -(w + b) of the
+    relation (b = 3 Oh x^2): fitted with the theory's b it gives back w; c sinh(w t)
+    fitted to the same curve over t+ 0.6-3 (16 snapshots at 0.2, as the 3D test)
+    reads w about a fifth low at the paper's Oh."""
+    from parsph.case import build_case
+    from parsph.scenes.rayleigh_plateau.linear_growth import fit_misfit, viscous_term_for
+    case = build_case({"scene": "rayleigh_plateau", "dim": 3,
+                       "resolution": {"L_over_h": 24, "h_over_dr": 1.5},
+                       "flow": {"We": 0.014, "Re": 1.8},
+                       "rayleigh_plateau": {"r0": 0.1, "u0": 0.1}})
+    x, oh = 0.2 * math.pi, math.sqrt(0.014) / 1.8
+    b = viscous_term_for(case)
+    assert b == pytest.approx(3.0 * oh * x * x, rel=1e-12)
+    w0 = dispersion_rate(x, oh, 1000.0)
+    t = np.arange(0.0, 3.0 + 1e-9, 0.2)
+    sel = t >= 0.6 - 1e-9
+    a = 0.05 * (np.exp(w0 * t) - np.exp(-(w0 + b) * t))
+    w, c = fit_growth(t[sel], a[sel], viscous=b)
+    assert w == pytest.approx(w0, rel=1e-5) and c == pytest.approx(0.1, rel=1e-4)
+    assert fit_misfit(t[sel], a[sel], w, c, viscous=b) < 1e-6
+    w_sinh, c_sinh = fit_growth(t[sel], a[sel])
+    assert w_sinh / w0 - 1.0 == pytest.approx(-0.20, abs=0.01)
+    assert fit_misfit(t[sel], a[sel], w_sinh, c_sinh) > 1e-3
+
+
 def test_mode_amplitude_and_slice_radii():
     n = 64
     xc = (np.arange(n) + 0.5) / n

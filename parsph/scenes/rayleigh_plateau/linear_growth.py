@@ -20,10 +20,20 @@ dr^3 it is (1/L) sum_liquid dr^3 exp(-i k x_p), so
 A = |sum_p dr^3 exp(-i k x_p)| / (pi r0 L) (:func:`volume_mode_amplitude`).
 It follows the particles' axial positions continuously (binned counts move
 only when a particle crosses a bin face, too coarsely for a disturbance of a
-few percent of r0); to first order in A it is the radius mode. In linear
-theory A = c sinh(w t) from a start with A(0) = 0 (up to the start's fast
-viscous transient); :func:`fit_growth` fits w and c by least squares and
-:func:`fit_misfit` says how well the curve follows that form.
+few percent of r0); to first order in A it is the radius mode.
+
+The relation is the characteristic equation of A'' + b A' = R A (b = 3 Oh x^2,
+R its right-hand side), whose roots are w and -(w + b). From a start with
+A(0) = 0 (a velocity disturbance) linear theory gives
+
+    A = (c / 2) (exp(w t) - exp(-(w + b) t)),
+
+which is c sinh(w t) only where b = 0. :func:`fit_growth` fits w and c by
+least squares with the theory's b (:func:`viscous_term_for`; up to the start's
+fast viscous transient) and :func:`fit_misfit` says how well the curve follows
+that form. Fitting c sinh(w t) to the viscous curve over t+ 0.6-3 at the
+paper's Oh reads w low by a fifth: the theory's own curve (w 0.301, the other
+root -0.379) gives 0.241 (``tests/unit/test_linear_growth.py``).
 """
 import math
 
@@ -69,18 +79,19 @@ def mode_amplitude(radii, L, wavenumber=1):
     return float(2.0 * abs((radii * z).sum()) / n)
 
 
-def fit_growth(t, amplitude):
-    """(w, c) of A = c sinh(w t) by least squares (c linear for each w, w by a
-    bounded scalar search). The start sets A(0) = 0 and dA/dt; a free
-    c1 exp(w t) + c2 exp(-w t) trades w against c1 + c2 where w t is small and
-    is ill-conditioned over t+ 0.6-3."""
+def fit_growth(t, amplitude, viscous=0.0):
+    """(w, c) of A = (c / 2) (exp(w t) - exp(-(w + viscous) t)) by least squares
+    (c linear for each w, w by a bounded scalar search): the linear solution
+    from A(0) = 0 of the module doc, with ``viscous`` the relation's b =
+    3 Oh x^2 (:func:`viscous_term_for`); 0 gives c sinh(w t). A free second root
+    trades itself against w where w t is small; the theory's b ties it."""
     from scipy.optimize import minimize_scalar
 
     t = np.asarray(t, float)
     a = np.asarray(amplitude, float)
 
     def residual(w):
-        s = np.sinh(w * t)
+        s = _linear_solution(t, w, viscous)
         c = float(s @ a / (s @ s))
         return float(((c * s - a) ** 2).sum()), c
 
@@ -90,13 +101,19 @@ def fit_growth(t, amplitude):
     return w, residual(w)[1]
 
 
-def fit_misfit(t, amplitude, w, c):
+def _linear_solution(t, w, viscous):
+    """(exp(w t) - exp(-(w + viscous) t)) / 2: sinh(w t) at viscous = 0."""
+    return 0.5 * (np.exp(w * t) - np.exp(-(w + viscous) * t))
+
+
+def fit_misfit(t, amplitude, w, c, viscous=0.0):
     """RMS of the fit's residual over the largest amplitude: how closely the
-    curve follows c sinh(w t) (a curve that grows linearly, or slower and
-    slower, is fitted by some w but leaves a residual of a few %)."""
+    curve follows the linear solution of :func:`fit_growth` (a curve that grows
+    linearly, or slower and slower, is fitted by some w but leaves a residual of
+    a few %)."""
     t = np.asarray(t, float)
     a = np.asarray(amplitude, float)
-    res = c * np.sinh(w * t) - a
+    res = c * _linear_solution(t, w, viscous) - a
     return float(np.sqrt((res ** 2).mean()) / np.abs(a).max())
 
 
@@ -139,3 +156,11 @@ def theory_for(case):
     f, r0, L = case.flow, case.params["r0"], case.derived.L
     ohnesorge = math.sqrt(f.We) / f.Re
     return dispersion_rate(2.0 * math.pi * r0 / L, ohnesorge, f.density_ratio)
+
+
+def viscous_term_for(case):
+    """b = 3 Oh x^2 of the relation (module doc) for a column's case: the other
+    root of the relation is -(w + b)."""
+    f, r0, L = case.flow, case.params["r0"], case.derived.L
+    x = 2.0 * math.pi * r0 / L
+    return 3.0 * math.sqrt(f.We) / f.Re * x * x
