@@ -22,7 +22,7 @@ import sys
 import h5py
 import numpy as np
 
-from parsph.adaptive import LIQUID
+from parsph.adaptive import LIQUID, InterfaceRefinement
 from parsph.case import Case
 from parsph.kernels.proximity import any_within
 from parsph.physics.refinement import coarse_cells, merge_groups
@@ -60,16 +60,15 @@ def census(path, radii_over_h=()):
               f"a band of that width holds {sharp:.0f} particles (the liquid within {q:.2f} h "
               f"of the gas: {100 * wet:.1f} %)")
     if two and r.fine_zone == "interface":
-        reach = r.fine_radius + 2.0 * k * d.dr
+        refinement = InterfaceRefinement(case)      # its merge reach, cells and group size
+        reach = refinement.merge_beyond
         rows = np.flatnonzero(gas & (level == 0))
         beyond = rows[~any_within(x[rows], reach, liquid, *box)]
-        offset = np.r_[0.0, np.full(dim - 1, d.lattice_offset)]
-        cells = coarse_cells(x[beyond], d.L, k * d.dr, offset)
-        order, _ = merge_groups(cells, phase[beyond], ids[beyond], k ** dim)
+        cells = coarse_cells(x[beyond], d.L, refinement.dr_coarse, refinement.offset)
+        order, _ = merge_groups(cells, phase[beyond], ids[beyond], refinement.size)
         print(f"  fine gas beyond the merge reach ({reach / d.h:.2f} h): {len(beyond)} "
               f"({100 * len(beyond) / len(rows):.1f} % of the fine gas), {len(order)} of them "
               f"in whole groups a merge takes")
-
 
 if __name__ == "__main__":
     census(sys.argv[1], tuple(float(a) for a in sys.argv[2:]))

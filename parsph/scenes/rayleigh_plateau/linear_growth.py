@@ -153,14 +153,18 @@ def radius_extremes(run_dir, times, n_bins=None):
 
 def theory_for(case):
     """w t_c of the linear theory for a column's case (its We, Re, r0, L)."""
-    f, r0, L = case.flow, case.params["r0"], case.derived.L
-    ohnesorge = math.sqrt(f.We) / f.Re
-    return dispersion_rate(2.0 * math.pi * r0 / L, ohnesorge, f.density_ratio)
+    x, ohnesorge = _column_numbers(case)
+    return dispersion_rate(x, ohnesorge, case.flow.density_ratio)
 
 
 def viscous_term_for(case):
     """b = 3 Oh x^2 of the relation (module doc) for a column's case: the other
     root of the relation is -(w + b)."""
-    f, r0, L = case.flow, case.params["r0"], case.derived.L
-    x = 2.0 * math.pi * r0 / L
-    return 3.0 * math.sqrt(f.We) / f.Re * x * x
+    x, ohnesorge = _column_numbers(case)
+    return 3.0 * ohnesorge * x * x
+
+
+def _column_numbers(case):
+    """(x = k r0, Oh = sqrt(We) / Re) of a column's case (eqs. 3.3, 3.4)."""
+    f = case.flow
+    return 2.0 * math.pi * case.params["r0"] / case.derived.L, math.sqrt(f.We) / f.Re
