@@ -103,8 +103,9 @@ def test_rp2d_coarse_resolved_neck_does_not_move_with_the_background_pressure(co
 # a known shortfall: make test-slow runs it
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason="not met at L/h = 32: four times p_b moves this kernel-scale "
-                   "break-up by 0.102 t+ here (1.068 / 0.966, snapshots every 0.05 t+) and by 0.045 "
-                   "with snapshots every 0.1; at L/h = 64 by 0.009 (docs/validation.md)")
+                   "break-up by 0.102 t+ on one host (1.068 / 0.966, snapshots every 0.05 t+) and by "
+                   "0.049 on another (1.055 / 1.006, the same commit: the host's arithmetic moves the "
+                   "reading); at L/h = 64 by 0.009 (docs/validation.md)")
 def test_rp2d_coarse_breakup_does_not_move_with_the_background_pressure(coarse_defaults, tmp_path):
     """Four times the transport velocity's p_b: the break-up moves by at most
     0.05 t+, about the scatter of this kernel-scale reading itself (a velocity
