@@ -29,5 +29,6 @@ def main():
                       "amplitude_over_r0": f["amplitude"].round(6).tolist()},
                      indent=1))
 
+
 if __name__ == "__main__":
     main()
