@@ -13,6 +13,11 @@ Counts are per liquid particle, so runs of different L/h compare.
 """
 import numpy as np
 
+# the share of the liquid's particle count above which the gas inside the
+# liquid takes a visible bite out of a thread a few particles across: the
+# colour can break there with liquid particles still spanning the neck
+GAS_IN_LIQUID_LIMIT = 0.005
+
 
 def mixed_counts(phase, color):
     """(gas particles with c~ > 0.5, liquid particles with c~ < 0.5, liquid particles)."""
@@ -56,3 +61,19 @@ def phase_mixing(snaps, read=None):
     return {"max_gas_in_liquid": hist["gas_in_liquid"][k], "max_gas_in_liquid_fraction": frac[k],
             "n_liquid": hist["n_liquid"][k], "at_t_plus": hist["t_plus"][k],
             "first_t_plus": first, "history": hist}
+
+
+def fraction_before(hist, t_plus):
+    """Gas particles inside the liquid, per liquid particle, at the last snapshot
+    of ``hist`` (:func:`mixing_history`) before ``t_plus``; None without one.
+
+    Read at a colour break-up (``breakup_time_plus``): above
+    :data:`GAS_IN_LIQUID_LIMIT` the thread the colour broke held gas, and the
+    break may be that gas rather than a pinch of the liquid."""
+    if t_plus is None:
+        return None
+    before = [k for k, t in enumerate(hist["t_plus"]) if t < t_plus]
+    if not before:
+        return None
+    k = before[-1]
+    return hist["gas_in_liquid"][k] / max(hist["n_liquid"][k], 1)

@@ -12,7 +12,8 @@ its ``analyse``, e.g. the paper's grid analysis of a column, or the analytic
 comparison of a validation scene), and for two phases ``liquid_clumping``
 (the fraction of liquid particles in clumped pairs, :mod:`parsph.post.clumping`)
 and ``phase_mixing`` (gas particles inside the liquid,
-:mod:`parsph.post.mixing`). Everything goes into ``summary.json``;
+:mod:`parsph.post.mixing`; with a break-up, ``breakup_gas_in_liquid_fraction``
+at the snapshot before it). Everything goes into ``summary.json``;
 :mod:`parsph.post.headline` says what was found on the terminal.
 """
 import json
@@ -24,7 +25,7 @@ from ..case import Case
 from ..io.rundir import read_stats
 from ..io.snapshot import SnapshotReader, list_snapshots, read_snapshot
 from ..scenes import post_hooks
-from .mixing import phase_mixing
+from .mixing import fraction_before, phase_mixing
 
 
 def liquid_clumping(snaps, case):
@@ -126,6 +127,9 @@ def post_run(run_dir, n_panels=6, reader=None, compare=None, grid_refine=1):
             mixing = phase_mixing(snaps)
             if mixing is not None:
                 results["phase_mixing"] = mixing
+                if "breakup_time_plus" in results:
+                    results["breakup_gas_in_liquid_fraction"] = fraction_before(
+                        mixing["history"], results["breakup_time_plus"])
     path = os.path.join(run_dir, "summary.json")
     summary = json.load(open(path)) if os.path.exists(path) else {}
     summary.update(results)

@@ -318,6 +318,24 @@ def test_phase_mixing_counts_gas_inside_the_liquid_per_liquid_particle():
     assert phase_mixing(["a"], no_colour) is None
 
 
+def test_a_break_up_over_gas_inside_the_liquid_is_flagged():
+    """The gas share at the snapshot before a colour break (mixing.fraction_before)
+    and the column's headline warning above GAS_IN_LIQUID_LIMIT, silent below."""
+    from parsph.post.mixing import GAS_IN_LIQUID_LIMIT, fraction_before
+    from parsph.scenes.rayleigh_plateau.post import headline
+
+    hist = {"t_plus": [0.0, 1.0, 2.0, 3.0], "gas_in_liquid": [0, 8, 40, 300], "n_liquid": [4000] * 4}
+    assert fraction_before(hist, 2.5) == pytest.approx(0.01)      # t+ 2.0, not 3.0
+    assert fraction_before(hist, 2.0) == pytest.approx(0.002)     # strictly before
+    assert fraction_before(hist, 0.0) is None and fraction_before(hist, None) is None
+    base = {"breakup_time_plus": 3.158, "breakup_time_resolution_plus": 0.2,
+            "breakup_reading": "kernel_scale", "breakup_thread_radius_over_h": 0.77}
+    quiet = headline(dict(base, breakup_gas_in_liquid_fraction=GAS_IN_LIQUID_LIMIT))
+    assert not any("gas inside the liquid" in line for line in quiet)
+    loud = headline(dict(base, breakup_gas_in_liquid_fraction=0.058))
+    assert loud[1].startswith("warning: one snapshot before the break-up 5.8 % of the liquid's")
+
+
 def test_headline_says_what_post_found(tmp_path):
     """post's terminal report: the run, the density errors against the target and a
     validation scene's analytic comparison, from summary.json's own numbers."""

@@ -15,6 +15,7 @@ import numpy as np
 from ...io.grid_xdmf import GridWriter
 from ...io.rundir import read_stats
 from ...post import breakup, droplets, grid, isosurface
+from ...post.mixing import GAS_IN_LIQUID_LIMIT
 
 
 def colour_grids(snaps, case, reader, grid_refine=1):
@@ -209,6 +210,12 @@ def headline(summary):
             line += (f"; {summary['breakup_reading'].replace('_', ' ')}: the thread was "
                      f"{summary['breakup_thread_radius_over_h']:.2f} h thick one snapshot before")
         out.append(line)
+        gas = summary.get("breakup_gas_in_liquid_fraction")
+        if gas is not None and gas > GAS_IN_LIQUID_LIMIT:
+            out.append(f"warning: one snapshot before the break-up {100 * gas:.1f} % of the liquid's "
+                       f"particle count was gas inside the liquid (above "
+                       f"{100 * GAS_IN_LIQUID_LIMIT:g} %): the colour may have broken on that gas, "
+                       "not on a pinch of the liquid (docs/validation.md)")
     if "particles_pinch_time_plus" in summary:
         pinch = summary["particles_pinch_time_plus"]
         out.append(f"particles' pinch (no liquid particle across the neck) t+ {pinch:.3f}"
