@@ -67,6 +67,9 @@ class Simulation:
         self.n_global = slabs.total(self.parts.n_owned)
         self.t = 0.0
         self.step = 0
+        # the particles each step moved, summed over this process's steps: with
+        # splits and merges the count changes, so steps x particles misreports it
+        self.particle_steps = 0
         self.dt = 0.0
         self.dt_limit = ""
         self.support = 2.0 * case.derived.h_max     # the largest support (two sizes: k h)
@@ -496,6 +499,7 @@ class Simulation:
         self.timers["update"] += time.perf_counter() - t0
         self.t += dt
         self.step += 1
+        self.particle_steps += self.n_global
 
     # -- diagnostics ---------------------------------------------------------------------
     def stats(self):

@@ -73,13 +73,14 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
             out.snapshot()
         loop0 = time.perf_counter()
         steps0 = sim.step
+        sim.particle_steps = 0          # the throughput counts the loop's steps
         checkpoints.last = loop0
         end, max_steps = driver.EndTime(t_end), driver.MaxSteps(c.time.max_steps)
         loop = driver.Driver(
             sim, [end, max_steps],
             [driver.StatsHandler(c.time.stats_every, out.stats_row),
              driver.SnapshotHandler(out.snapshot), checkpoints, sigterm,
-             driver.ProgressHandler(c.time.progress_seconds, progress_line(sim, loop0, steps0, t_end),
+             driver.ProgressHandler(c.time.progress_seconds, progress_line(sim, loop0, t_end),
                                     now=loop0)],
             driver.OutputTimes(c.time.output_every * d.t_c, t_end), s.root_decides)
         status = loop.run()
@@ -170,10 +171,10 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
     d = case.derived
     wall = time.perf_counter() - wall0
     loop_wall = max(time.perf_counter() - (loop0 or wall0), 1e-12)
-    timed = sim.step - steps0 if loop0 else 0
+    timed = sim.particle_steps if loop0 else 0     # the loop's steps, each at its own count
     summary.update({
         "steps": sim.step, "t_end_plus": sim.t / d.t_c, "wall_seconds": wall,
-        "particle_steps_per_second": timed * sim.n_global / loop_wall,
+        "particle_steps_per_second": timed / loop_wall,
         "pair_interactions_per_step": s.total(getattr(sim, "n_pairs", 0)),
         "support_pairs_per_step": s.total(sim.n_support),
         "neighbour_builds": sim.n_builds,
@@ -186,6 +187,7 @@ def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_byt
     if sim.refinement is not None:
         summary["refinement"] = {**sim.refinement.loop_state(),
                                  "relax_evaluations": sim.relax_evaluations}
+        summary["n_particles_end"] = sim.n_global       # splits and merges change the count
     if restart_path:
         summary["restarted_from"] = restart_path
     rundir.write_summary(run_dir, summary, s.is_root())

@@ -70,10 +70,10 @@ class Outputs:
         return st
 
 
-def progress_line(sim, loop0, steps0, t_end):
+def progress_line(sim, loop0, t_end):
     def line():
         now = time.perf_counter()
-        rate = (sim.step - steps0) * sim.n_global / max(now - loop0, 1e-300)
+        rate = sim.particle_steps / max(now - loop0, 1e-300)
         steps_left = (t_end - sim.t) / max(sim.dt, 1e-300)
         eta = steps_left * sim.n_global / max(rate, 1e-300)
         s = sim.slabs

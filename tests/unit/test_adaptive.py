@@ -80,6 +80,30 @@ def test_a_run_that_splits_and_merges_keeps_mass_volume_momentum_and_ids():
     assert ids.max() < r.next_id
 
 
+def test_the_throughput_counts_each_steps_own_particles():
+    """Simulation.particle_steps (summary.json's particle_steps_per_second) sums the
+    count each step moved: with splits and merges it is not steps x the last count."""
+    from mpi4py import MPI
+
+    from parsph.case import build_case
+    from parsph.decomposition import Slabs
+
+    from ..helpers import ADAPTIVE_DROP
+    case = build_case(ADAPTIVE_DROP)
+    sim = Simulation(case, Slabs(MPI.COMM_SELF, case))
+    r = sim.refinement
+    r.every = 0.0
+    r.split_within, r.merge_beyond = 0.17, 0.17 + r.dr_coarse      # the band narrows: merges
+    sim.forces()
+    counts = []
+    for _ in range(30):
+        dt, _ = sim.global_dt()
+        sim.advance(dt)
+        counts.append(sim.n_global)
+    assert len(set(counts)) > 1
+    assert sim.particle_steps == sum(counts) != len(counts) * counts[-1]
+
+
 def test_the_interface_zone_checks_its_keys_and_draws_the_start_band():
     from parsph.case import CaseError, build_case
     from parsph.scenes import build_particles
