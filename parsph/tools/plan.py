@@ -55,7 +55,8 @@ MULTIRES = {2: 1.72, 3: 2.1}
 # the band following the interface (resolution.fine_zone: interface): a developed
 # flow's particle-step over uniform resolution's, with its refinement, relaxations
 # and extra list builds; benchmarks/profile_step.py on the two runs' checkpoints,
-# 2 ranks (2D finest L/h 64 at t+ 1.3, 3D finest L/h 32 at t+ 1.3), docs/performance.md
+# 2 ranks (2D finest L/h 64 at t+ 1.3, 3D finest L/h 32 at t+ 1.3), docs/performance.md;
+# the whole 3D run at the shipped form (finest L/h 32 to t+ 6.5) came to 2.7-3.0x
 MULTIRES_INTERFACE = {2: 1.76, 3: 2.95}
 NETWORK = {"latency_s": 2e-6, "bandwidth_Bps": 10e9}
 # a step on T threads takes t1 ((1 - serial) / (T efficiency) + serial): serial is the
