@@ -151,24 +151,30 @@ class CheckpointHandler(Handler):
 
 
 class SignalStop(Handler):
-    """SIGTERM (Slurm's warning before the time limit, or a kill) ends the run at
-    the next decision step with a checkpoint, so nothing is lost."""
+    """SIGTERM (Slurm's warning before the time limit, or a kill) or SIGUSR1 ends
+    the run at the next decision step with a checkpoint, so nothing is lost.
+
+    SIGUSR1 is for ``mpirun``: Open MPI's mpirun forwards it to the ranks as it
+    is, while a SIGTERM sent to mpirun itself kills the ranks one second later
+    (``odls_base_sigkill_timeout``), before a decision step comes round."""
 
     name = "signal"
+    SIGNALS = (signal.SIGTERM, signal.SIGUSR1)
 
     def __init__(self, checkpoints):
         self.checkpoints = checkpoints
         self.caught = []
-        self._old = None
+        self._old = {}
 
     def install(self):
         if threading.current_thread() is threading.main_thread():
-            self._old = signal.signal(signal.SIGTERM, lambda signum, frame: self.caught.append(signum))
+            for sig in self.SIGNALS:
+                self._old[sig] = signal.signal(sig, lambda signum, frame: self.caught.append(signum))
 
     def uninstall(self):
-        if self._old is not None:
-            signal.signal(signal.SIGTERM, self._old)
-            self._old = None
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+        self._old = {}
 
     def wall_flag(self, now):
         return bool(self.caught)
@@ -179,7 +185,8 @@ class SignalStop(Handler):
     def fire(self, sim, ctx):
         if self.checkpoints.wrote_at != sim.step:
             self.checkpoints.fire(sim, ctx)
-        raise Stop(f"interrupted by SIGTERM at step {sim.step} (t+ {sim.t_plus:.4f}); "
+        raise Stop(f"interrupted by {signal.Signals(self.caught[0]).name} at step {sim.step} "
+                   f"(t+ {sim.t_plus:.4f}); "
                    "continue with --restart latest")
 
 
