@@ -100,12 +100,12 @@ def run(case, slabs, run_dir, overwrite=False, restart=None):
         sigterm.uninstall()
     stats.close()
     if failure is None:
-        return _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+        return _finish(case, sim, s, run_dir, summary, status, wall0, loop0,
                        out.bytes, out.seconds, restart_path)
     # raises RankFailed (after this rank's own writes) where some ranks did not join
     status, failure = _fail(failure, sim, out, s, run_dir, summary)
     with s.watchdog("the summary of the failed run"):
-        _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0,
+        _finish(case, sim, s, run_dir, summary, status, wall0, loop0,
                 out.bytes, out.seconds, restart_path)
     raise failure
 
@@ -165,7 +165,7 @@ def _fail(exc, sim, out, s, run_dir, summary):
     return f"failed: {exc}", exc
 
 
-def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, steps0, io_bytes,
+def _finish(case, sim, s, run_dir, summary, status, wall0, loop0, io_bytes,
             io_seconds, restart_path):
     """Global run facts into summary.json (collective: every rank calls it)."""
     d = case.derived
