@@ -16,8 +16,9 @@ def _run_line(case, summary):
     d = case.derived
     line = (f"{case.scene} {case.dim}D, L/h {case.resolution.L_over_h}, "
             f"{summary.get('n_particles', d.n_particles)} particles")
-    if summary.get("n_particles_end", summary.get("n_particles")) != summary.get("n_particles"):
-        line += f" at the start, {summary['n_particles_end']} at the end"
+    end = summary.get("n_particles_end")
+    if end is not None and end != summary.get("n_particles"):
+        line += f" at the start, {end} at the end"
     if "steps" in summary:
         line += (f"; {summary['steps']} steps to t+ {summary.get('t_end_plus', float('nan')):.3f} on "
                  f"{summary.get('n_ranks', 1)} rank(s) in {summary.get('wall_seconds', 0.0):.0f} s "

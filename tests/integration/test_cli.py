@@ -122,10 +122,10 @@ sys.exit(main([{case!r}]))
     assert "rank 1 failed: injected failure on rank 1; aborting all ranks" in r.stderr
 
 
-def test_sigusr1_to_mpirun_ends_a_parallel_run_with_a_checkpoint(tmp_path):
-    """mpirun forwards SIGUSR1 to the ranks (a SIGTERM to mpirun kills them a second
-    later): both ranks stop at one decision step with a checkpoint and the summary."""
-    import signal
+def _signal_when_stepping(tmp_path, launcher, sig):
+    """(run dir, summary, stderr, exit status) of an endless 2D drop run by ``launcher`` + parsph,
+    sent ``sig`` once its stats show it stepping; the checkpoint is at the summary's
+    step, a decision step."""
     import time
     run = tmp_path / "run"
     case = _case(tmp_path, f"""
@@ -136,37 +136,7 @@ time: {{end: 1000.0, output_every: 500.0, stats_every: 10}}
 output: {{dir: {run}}}
 drop: {{radius: 0.25}}
 """)
-    proc = subprocess.Popen(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-m", "parsph", case],
-                            env=MPI_ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    stats = run / "stats.csv"
-    deadline = time.time() + 300
-    while time.time() < deadline and proc.poll() is None:
-        if stats.exists() and len(stats.read_text().splitlines()) >= 4:     # stepping
-            break
-        time.sleep(0.2)
-    assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGUSR1)
-    _, err = proc.communicate(timeout=120)
-    summary = json.loads((run / "summary.json").read_text())
-    assert summary["status"].startswith("interrupted by SIGUSR1"), (summary["status"], err)
-    with h5py.File(sorted((run / "checkpoints").glob("ckpt_*.h5"))[-1]) as fh:
-        assert int(fh.attrs["step"]) == summary["steps"] and summary["steps"] % 10 == 0
-
-
-def test_sigterm_ends_the_run_with_a_checkpoint_and_summary(tmp_path):
-    """A Slurm time limit (SIGTERM) loses nothing: checkpoint, summary, and a restart goes on."""
-    import signal
-    import time
-    run = tmp_path / "run"
-    case = _case(tmp_path, f"""
-scene: drop
-dim: 2
-resolution: {{L_over_h: 16, h_over_dr: 2.0}}
-time: {{end: 1000.0, output_every: 500.0, stats_every: 10}}
-output: {{dir: {run}}}
-drop: {{radius: 0.25}}
-""")
-    proc = subprocess.Popen([sys.executable, "-m", "parsph", case], env=MPI_ENV,
+    proc = subprocess.Popen(launcher + [sys.executable, "-m", "parsph", case], env=MPI_ENV,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     stats = run / "stats.csv"
     deadline = time.time() + 300
@@ -175,14 +145,31 @@ drop: {{radius: 0.25}}
             break
         time.sleep(0.2)
     assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 1, err
     summary = json.loads((run / "summary.json").read_text())
-    assert summary["status"].startswith("interrupted by SIGTERM"), summary["status"]
-    assert "--restart latest" in err
     with h5py.File(sorted((run / "checkpoints").glob("ckpt_*.h5"))[-1]) as fh:
         assert int(fh.attrs["step"]) == summary["steps"] and summary["steps"] % 10 == 0
+    return run, summary, err, proc.returncode
+
+
+def test_sigusr1_to_mpirun_ends_a_parallel_run_with_a_checkpoint(tmp_path):
+    """mpirun forwards SIGUSR1 to the ranks (a SIGTERM to mpirun kills them a second
+    later): both ranks stop at one decision step with a checkpoint and the summary."""
+    import signal
+    _, summary, err, _ = _signal_when_stepping(tmp_path, ["mpirun", "-n", "2", "--oversubscribe"],
+                                               signal.SIGUSR1)
+    assert summary["status"].startswith("interrupted by SIGUSR1"), (summary["status"], err)
+
+
+def test_sigterm_ends_the_run_with_a_checkpoint_and_summary(tmp_path):
+    """A Slurm time limit (SIGTERM) loses nothing: checkpoint, summary, and a restart goes on."""
+    import signal
+    run, summary, err, code = _signal_when_stepping(tmp_path, [], signal.SIGTERM)
+    case = str(tmp_path / "case.yaml")
+    assert code == 1, err
+    assert summary["status"].startswith("interrupted by SIGTERM"), summary["status"]
+    assert "--restart latest" in err
     r = subprocess.run([sys.executable, "-m", "parsph", case, "--restart", "latest",
                         "--set", f"time.max_steps={summary['steps'] + 10}"],
                        env=MPI_ENV, capture_output=True, text=True)
